@@ -1,0 +1,3 @@
+# Module coupling: every .cpp in this folder belongs to liblbfe.
+file(GLOB LBFE_coupling_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+target_sources(lbfe PRIVATE ${LBFE_coupling_SOURCES})

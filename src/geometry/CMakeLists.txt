@@ -1,0 +1,3 @@
+# Module geometry: every .cpp in this folder belongs to liblbfe.
+file(GLOB LBFE_geometry_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+target_sources(lbfe PRIVATE ${LBFE_geometry_SOURCES})

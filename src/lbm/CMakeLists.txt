@@ -1,0 +1,3 @@
+# Module lbm: every .cpp in this folder belongs to liblbfe.
+file(GLOB LBFE_lbm_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+target_sources(lbfe PRIVATE ${LBFE_lbm_SOURCES})
