@@ -1,0 +1,160 @@
+// LatticeFluid: D3Q19 lattice Boltzmann fluid on a 3-D PETSc DMDA (BGK or TRT, Guo body force,
+// half-way bounce-back on static solids and walls, moving-wall links for coupling, a periodic
+// pressure jump for pressure-driven flow), with its stability checks and field output.
+//
+// Storage: two SoA arrays of post-collision populations over the owned block plus one halo layer;
+// a step is halo exchange (only the populations that cross each face), bounce-back on the compact
+// link lists (written into the halo/solid slots the pull will read), then one fused pull-stream +
+// collide sweep over compact runs of fluid nodes (kernels.h). The node convention is that of
+// src/geometry/shapes.h: node (i,j,k) at (i+1/2, j+1/2, k+1/2); walls of a walled axis lie at 0 and n.
+#pragma once
+
+#include <petscdmda.h>
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/options.h"
+#include "geometry/shapes.h"
+#include "lbm/kernels.h"
+#include "lbm/moving_boundary.h"
+
+namespace lbfe {
+class StructuredFieldWriter;
+}
+
+namespace lbfe::lbm {
+
+enum class Collision { BGK, TRT };
+
+struct FluidParams {
+  Collision collision = Collision::TRT;
+  double tau = 1.0;                 // sets ν = (τ − 1/2)/3 (τ⁺ for TRT)
+  double trt_magic = 3.0 / 16.0;    // Λ = (τ⁺ − 1/2)(τ⁻ − 1/2)
+  double rho0 = 1.0;
+  std::array<double, 3> force{0, 0, 0};  // body force density (lattice units), Guo forcing
+  int pressure_axis = -1;           // periodic axis with a density jump, −1: none
+  double pressure_drop = 0.0;       // ρ_in − ρ_out across that axis (p = ρ c_s²)
+  PetscInt check_interval = 100;    // stability check every N steps (0: only when asked)
+
+  double Viscosity() const { return (tau - 0.5) / 3.0; }
+};
+
+// Reads -lbm_collision, -lbm_tau, -lbm_trt_magic, -lbm_check_interval into *p (defaults from *p).
+PetscErrorCode ReadFluidOptions(OptionsBlock &opts, FluidParams *p);
+
+// Node types (the node_type output field).
+enum NodeType : std::uint8_t { kFluid = 0, kSolid = 1, kWall = 2, kCovered = 3 };
+
+class LatticeFluid {
+ public:
+  LatticeFluid() = default;
+  ~LatticeFluid();
+  LatticeFluid(const LatticeFluid &) = delete;
+  LatticeFluid &operator=(const LatticeFluid &) = delete;
+
+  // n nodes per axis; periodic or walled per axis; procs: process grid (PETSC_DECIDE entries or null).
+  PetscErrorCode Setup(MPI_Comm comm, const PetscInt n[3], const bool periodic[3], const FluidParams &params,
+                       const PetscInt procs[3] = nullptr);
+  // Static solids: body id (>= 0) of the node at global (i, j, k), or −1 for fluid. Rebuilds the
+  // node types, the fluid runs and the bounce-back links. Periodic axes wrap the indices given.
+  using SolidFunction = std::function<int(PetscInt i, PetscInt j, PetscInt k)>;
+  PetscErrorCode SetSolid(const SolidFunction &body_at, int nbodies);
+  PetscErrorCode SetSolid(const geom::Assembly &assembly);
+  // f = f^eq(ρ, u) on every node.
+  PetscErrorCode Initialise(double rho, const double u[3]);
+  void SetForce(const std::array<double, 3> &force) { params_.force = force; }
+
+  // One time step; runs the stability check every check_interval steps (collective).
+  PetscErrorCode Step();
+  // Collective: errors naming step, cell, τ and Mach number on NaN/Inf, ρ out of [ρ₀/2, 3ρ₀/2] or |u| > 0.3.
+  PetscErrorCode CheckStability() const;
+  // Rank-0 warnings for τ < 0.55 with BGK and for an expected Mach number above 0.1.
+  PetscErrorCode WarnParameters(double expected_velocity) const;
+
+  // --- observables (collective) ---
+  // Σ u over all nodes (solid = 0) / node count: the superficial velocity of a periodic cell.
+  PetscErrorCode MeanVelocity(double u[3]) const;
+  // Σ u over fluid nodes / fluid node count.
+  PetscErrorCode MeanFluidVelocity(double u[3]) const;
+  PetscErrorCode FluidNodeCount(PetscInt *count) const;
+  // Momentum-exchange force on static body `body` during the last step, and its torque about `centre`.
+  PetscErrorCode BodyForce(int body, double F[3]) const;
+  PetscErrorCode BodyTorque(int body, const double centre[3], double T[3]) const;
+
+  // --- node access (owned nodes, global indices; rank-local) ---
+  bool Owns(PetscInt i, PetscInt j, PetscInt k) const;
+  NodeType TypeAt(PetscInt i, PetscInt j, PetscInt k) const;
+  // ρ and u of an owned node from its post-collision populations (u = (Σ f* c − F/2)/ρ, Guo).
+  void Macroscopic(PetscInt i, PetscInt j, PetscInt k, double *rho, double u[3]) const;
+  void Populations(PetscInt i, PetscInt j, PetscInt k, double f[kQ]) const;
+
+  // --- the moving-boundary hook (moving_boundary.h) ---
+  // Collective (every rank calls it, with its own links, possibly none). Kept until replaced.
+  PetscErrorCode SetMovingLinks(const std::vector<CutLink> &links);
+  // Force on the solid from each moving link during the last Step(), in SetMovingLinks order.
+  const std::vector<std::array<double, 3>> &MovingLinkForces() const { return moving_force_; }
+  PetscErrorCode CoverNode(const std::array<PetscInt, 3> &ijk, double momentum[3]);
+  PetscErrorCode UncoverNode(const std::array<PetscInt, 3> &ijk, const double u_s[3], double *rho_bar);
+  void Ownership(PetscInt start[3], PetscInt size[3]) const;
+
+  // --- output ---
+  // ρ, u and node type of the owned block into global vectors of DA1 (dof 1) and DA3 (dof 3).
+  PetscErrorCode FillFields(Vec rho, Vec u, Vec type) const;
+  // Checks stability first, so no NaN reaches a file.
+  PetscErrorCode WriteFields(StructuredFieldWriter &writer, PetscInt step, double time);
+  DM DA1() const { return da1_; }
+  DM DA3() const { return da3_; }
+
+  PetscInt StepsTaken() const { return step_; }
+  const FluidParams &Params() const { return params_; }
+  const PetscInt *Size() const { return n_; }
+  MPI_Comm Comm() const { return comm_; }
+  // Bytes of distribution, node-type and list storage on this rank.
+  std::size_t MemoryBytes() const;
+
+ private:
+  struct StaticLink {
+    std::int64_t src, dst;  // local flat indices: owned fluid node, node beyond the link
+    int dir, body;
+  };
+  struct MovingLink {
+    std::int64_t src, dst;
+    int dir;
+    double correction;  // 2 w_b ρ₀ (c_b·u_b)/c_s²
+  };
+  std::int64_t Local(PetscInt i, PetscInt j, PetscInt k) const {
+    return (i - start_[0] + 1) + sx_ * ((j - start_[1] + 1) + sy_ * (std::int64_t)(k - start_[2] + 1));
+  }
+  PetscErrorCode BuildNeighbours();
+  void BuildRuns();
+  PetscErrorCode Exchange();
+  void BounceBack();
+  double *Slot(int q) { return f_ + (std::size_t)q * stride_; }
+  const double *Slot(int q) const { return f_ + (std::size_t)q * stride_; }
+
+  MPI_Comm comm_ = MPI_COMM_NULL;
+  DM da1_ = nullptr, da3_ = nullptr;
+  FluidParams params_;
+  PetscInt n_[3] = {0, 0, 0}, start_[3] = {0, 0, 0}, size_[3] = {0, 0, 0};
+  bool periodic_[3] = {true, true, true};
+  PetscMPIInt nbr_[3][2] = {{-1, -1}, {-1, -1}, {-1, -1}};  // face neighbours (−1: wall)
+  std::int64_t sx_ = 0, sy_ = 0, sz_ = 0;
+  std::size_t stride_ = 0;                  // doubles per population (padded)
+  double *f_ = nullptr, *g_ = nullptr;      // current (post-collision) and next arrays
+  std::vector<std::uint8_t> type_;          // per local node, halo included
+  std::vector<FluidRun> runs_;
+  std::vector<StaticLink> links_;
+  std::vector<MovingLink> moving_;
+  std::vector<std::array<double, 3>> moving_force_;
+  int nbodies_ = 0;
+  std::vector<double> body_ft_;             // per body: F (3) and Σ r × F about the origin (3)
+  std::vector<double> sendbuf_, recvbuf_;
+  PetscInt step_ = 0;
+  bool hook_used_ = false, nodes_changed_ = false;
+};
+
+}  // namespace lbfe::lbm

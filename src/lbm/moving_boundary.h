@@ -1,0 +1,40 @@
+// The moving-boundary hook between a deforming solid (coupling/) and the lattice (lbm/).
+//
+// Per step the coupling hands LatticeFluid::SetMovingLinks() the list of lattice links cut by the
+// moving solid surface and, after LatticeFluid::Step(), reads LatticeFluid::MovingLinkForces(): one
+// force per link, in the same order. Each link bounces back with the wall velocity (Ladd 1994;
+// Aidun, Lu & Ding 1998; REFERENCES.md §1):
+//   f_{b̄}(x, t+1) = f_b*(x, t) − 2 w_b ρ₀ (c_b·u_b)/c_s²,
+//   F_b          = [2 f_b*(x, t) − 2 w_b ρ₀ (c_b·u_b)/c_s²] c_b      (force on the solid),
+// with f_b* the post-collision population at the fluid node x leaving towards the solid.
+//
+// Node changes between steps (LatticeFluid members, global node indices, owned nodes only):
+//   CoverNode(ijk, momentum)  fluid -> solid; returns Σ_i f_i c_i of the node (what passes to the solid)
+//   UncoverNode(ijk, u_s, &ρ̄) solid -> fluid; f_i = f_i^eq(ρ̄, u_s), ρ̄ the mean density of the fluid
+//                              neighbours (ρ₀ if none); the solid gives up ρ̄ u_s
+//   Ownership(start, size)    the DMDA block this rank owns (to route surface triangles to ranks)
+// Covered nodes drop out of the fluid update; links from fluid nodes into them must be in the
+// moving-link list (the coupling builds that list from the surface, on every rank that owns a
+// fluid end). Static solids (SetSolid) keep their own bounce-back list inside lbm/.
+#pragma once
+
+#include <petscsys.h>
+
+#include <array>
+
+namespace lbfe::lbm {
+
+struct CutLink {
+  // Global lattice indices (i, j, k) of the fluid end, a node this rank owns (node convention of
+  // src/geometry/shapes.h: the node sits at x = (i + 1/2, j + 1/2, k + 1/2)).
+  std::array<PetscInt, 3> node{0, 0, 0};
+  // D3Q19 direction index c_b (1..18, see d3q19.h) pointing from the fluid node into the solid.
+  int dir = 0;
+  // Fraction of the link from the fluid node to the surface crossing, in (0, 1]. The half-way
+  // scheme places the wall at q = 1/2 whatever q is; q is kept for interpolated bounce-back.
+  double q = 0.5;
+  // Solid velocity at the crossing point (lattice units), u_b = Σ ξ_j v_j.
+  std::array<double, 3> u_wall{0, 0, 0};
+};
+
+}  // namespace lbfe::lbm
