@@ -1,0 +1,168 @@
+"""Model micro-structures, mirroring src/geometry/microstructure.h exactly (lattice or any units).
+
+Orthogonal fibre stacks: layers of parallel cylinders of diameter d, in-layer spacing s >= d.
+Layer l (l = 0, 1, ...) has its axes at z_l = z0 + (l + 1/2) d (layer pitch d: successive layers
+touch at their crossings); even layers run along x (spaced in y), odd layers along y (spaced in x).
+Fibre j of a layer sits at in-plane offset o_l + j s with
+
+* inline:    o_l = s/2 for every layer;
+* staggered: o_l = s/4 for l = 0, 1 (mod 4) and 3s/4 for l = 2, 3 (mod 4), so every second layer of
+  one orientation is shifted by s/2.
+
+Smallest periodic cell: s x s in-plane, 2d (inline) or 4d (staggered) through-plane. The along-axis
+coordinate of a fibre centre is the middle of the in-plane period (fibres_per_layer * s).
+Porosity n = 1 - pi d / (4 s) (minimum 1 - pi/4 at s = d).
+
+Simple cubic spheres: side L, radius a, c = (4/3) pi a^3 / L^3 <= pi/6.
+Square cylinder array: side L, radius a, c = pi a^2 / L^2 <= pi/4.
+
+`python -m lbfe.geometry stack --d D --s S --layers N --arrangement A [--fibres-per-layer M]
+[--z0 Z]` prints the fibre axes as JSON (tests/unit/test_geometry_python.cpp compares them with
+the C++ generator).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from dataclasses import dataclass
+
+ARRANGEMENTS = ("inline", "staggered")
+MIN_STACK_POROSITY = 1.0 - math.pi / 4.0
+MAX_SPHERE_FRACTION = math.pi / 6.0
+MAX_CYLINDER_FRACTION = math.pi / 4.0
+
+
+@dataclass(frozen=True)
+class FibreAxis:
+    """A stack fibre: axis along x (direction 0) or y (direction 1) through `centre`."""
+
+    layer: int
+    direction: int
+    centre: tuple[float, float, float]
+
+
+def check_stack(d: float, s: float, layers: int, arrangement: str, fibres_per_layer: int = 1) -> None:
+    """Raises ValueError naming the bad value (same rules as CheckStackParams)."""
+    if not (d > 0 and math.isfinite(d)):
+        raise ValueError(f"fibre diameter d = {d} must be positive")
+    if not (s >= d and math.isfinite(s)):
+        raise ValueError(f"fibre spacing s = {s} is below the diameter d = {d}: fibres of a layer would "
+                         "overlap (need s >= d)")
+    if layers < 1:
+        raise ValueError(f"number of layers {layers} must be >= 1")
+    if fibres_per_layer < 1:
+        raise ValueError(f"fibres per layer {fibres_per_layer} must be >= 1")
+    if arrangement not in ARRANGEMENTS:
+        raise ValueError(f"fibre arrangement '{arrangement}' unknown: use inline or staggered")
+
+
+def period_layers(arrangement: str) -> int:
+    return 2 if arrangement == "inline" else 4
+
+
+def layer_offset(arrangement: str, s: float, layer: int) -> float:
+    if arrangement == "inline":
+        return 0.5 * s
+    return 0.25 * s if layer % 4 < 2 else 0.75 * s
+
+
+def stack_fibre_axes(d: float, s: float, layers: int, arrangement: str, fibres_per_layer: int = 1,
+                     z0: float = 0.0) -> list[FibreAxis]:
+    check_stack(d, s, layers, arrangement, fibres_per_layer)
+    period = fibres_per_layer * s
+    axes = []
+    for layer in range(layers):
+        direction = layer % 2
+        offset = layer_offset(arrangement, s, layer)
+        for j in range(fibres_per_layer):
+            c = [0.0, 0.0, z0 + (layer + 0.5) * d]
+            c[direction] = 0.5 * period
+            c[1 - direction] = offset + j * s
+            axes.append(FibreAxis(layer, direction, (c[0], c[1], c[2])))
+    return axes
+
+
+def stack_unit_cell(d: float, s: float, arrangement: str) -> tuple[tuple[float, float, float], list[FibreAxis]]:
+    """(cell lengths, fibre axes) of the smallest periodic cell, as BuildStackUnitCell."""
+    n = period_layers(arrangement)
+    return (s, s, n * d), stack_fibre_axes(d, s, n, arrangement, 1, 0.0)
+
+
+def stack_porosity(d: float, s: float) -> float:
+    return 1.0 - math.pi * d / (4.0 * s)
+
+
+def _check_stack_porosity(porosity: float) -> None:
+    if not (MIN_STACK_POROSITY - 1e-14 <= porosity < 1):
+        raise ValueError(f"porosity {porosity} out of range for an orthogonal stack: need "
+                         f"1 - pi/4 = {MIN_STACK_POROSITY:.4f} <= n < 1")
+
+
+def stack_spacing_for_porosity(d: float, porosity: float) -> float:
+    if d <= 0:
+        raise ValueError(f"fibre diameter d = {d} must be positive")
+    _check_stack_porosity(porosity)
+    return max(d, math.pi * d / (4.0 * (1.0 - porosity)))
+
+
+def stack_diameter_for_porosity(s: float, porosity: float) -> float:
+    if s <= 0:
+        raise ValueError(f"fibre spacing s = {s} must be positive")
+    _check_stack_porosity(porosity)
+    return min(s, 4.0 * s * (1.0 - porosity) / math.pi)
+
+
+def _check_fraction(c: float, cmax: float, what: str) -> None:
+    if not (0 < c <= cmax + 1e-14):
+        raise ValueError(f"{what} solid fraction c = {c} out of range: need 0 < c <= {cmax:.4f}")
+
+
+def simple_cubic_radius(side: float, c: float) -> float:
+    _check_fraction(c, MAX_SPHERE_FRACTION, "sphere")
+    return side * (3.0 * c / (4.0 * math.pi)) ** (1.0 / 3.0)
+
+
+def simple_cubic_side(radius: float, c: float) -> float:
+    _check_fraction(c, MAX_SPHERE_FRACTION, "sphere")
+    return radius * (4.0 * math.pi / (3.0 * c)) ** (1.0 / 3.0)
+
+
+def square_array_radius(side: float, c: float) -> float:
+    _check_fraction(c, MAX_CYLINDER_FRACTION, "cylinder")
+    return side * math.sqrt(c / math.pi)
+
+
+def square_array_side(radius: float, c: float) -> float:
+    _check_fraction(c, MAX_CYLINDER_FRACTION, "cylinder")
+    return radius * math.sqrt(math.pi / c)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m lbfe.geometry", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="kind", required=True)
+    st = sub.add_parser("stack", help="print the fibre axes of an orthogonal stack as JSON")
+    st.add_argument("--d", type=float, required=True)
+    st.add_argument("--s", type=float, required=True)
+    st.add_argument("--layers", type=int, required=True)
+    st.add_argument("--arrangement", choices=ARRANGEMENTS, required=True)
+    st.add_argument("--fibres-per-layer", type=int, default=1)
+    st.add_argument("--z0", type=float, default=0.0)
+    args = parser.parse_args(argv)
+    try:
+        axes = stack_fibre_axes(args.d, args.s, args.layers, args.arrangement, args.fibres_per_layer, args.z0)
+    except ValueError as e:
+        print(f"lbfe.geometry: error: {e}", file=sys.stderr)
+        return 2
+    out = {"porosity": stack_porosity(args.d, args.s),
+           "period_layers": period_layers(args.arrangement),
+           "fibres": [{"layer": f.layer, "direction": f.direction, "centre": list(f.centre)} for f in axes]}
+    json.dump(out, sys.stdout, indent=None)
+    print()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
