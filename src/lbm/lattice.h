@@ -19,6 +19,7 @@
 
 #include "core/options.h"
 #include "geometry/shapes.h"
+#include "lbm/d3q19.h"
 #include "lbm/kernels.h"
 #include "lbm/moving_boundary.h"
 
@@ -118,8 +119,9 @@ class LatticeFluid {
 
  private:
   struct StaticLink {
-    std::int64_t src, dst;  // local flat indices: owned fluid node, node beyond the link
-    int dir, body;
+    std::int64_t src, dst;      // local flat indices: owned fluid node, node beyond the link
+    int dir, body;              // direction into the solid; body id (−1: a wall)
+    std::array<double, 3> r;    // link midpoint (global lattice coordinates), the torque lever arm
   };
   struct MovingLink {
     std::int64_t src, dst;
@@ -129,10 +131,15 @@ class LatticeFluid {
   std::int64_t Local(PetscInt i, PetscInt j, PetscInt k) const {
     return (i - start_[0] + 1) + sx_ * ((j - start_[1] + 1) + sy_ * (std::int64_t)(k - start_[2] + 1));
   }
+  std::int64_t Offset(int q) const { return kC[q][0] + sx_ * (kC[q][1] + sy_ * (std::int64_t)kC[q][2]); }
   PetscErrorCode BuildNeighbours();
   void BuildRuns();
+  void AddStaticLinks(std::int64_t src);
   PetscErrorCode Exchange();
   void BounceBack();
+  void MacroscopicAt(std::int64_t c, double *rho, double u[3]) const;
+  PetscErrorCode SumFluid(double sum[4]) const;
+  PetscErrorCode BodyForceTorque(int body, double ft[6]) const;
   double *Slot(int q) { return f_ + (std::size_t)q * stride_; }
   const double *Slot(int q) const { return f_ + (std::size_t)q * stride_; }
 
@@ -146,6 +153,7 @@ class LatticeFluid {
   std::size_t stride_ = 0;                  // doubles per population (padded)
   double *f_ = nullptr, *g_ = nullptr;      // current (post-collision) and next arrays
   std::vector<std::uint8_t> type_;          // per local node, halo included
+  std::vector<int> body_;                   // static body id per local node (−1: none)
   std::vector<FluidRun> runs_;
   std::vector<StaticLink> links_;
   std::vector<MovingLink> moving_;

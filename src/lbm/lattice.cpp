@@ -1,0 +1,573 @@
+#include "lbm/lattice.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+
+#include "io/structured_fields.h"
+#include "lbm/d3q19.h"
+
+namespace lbfe::lbm {
+
+PetscErrorCode ReadFluidOptions(OptionsBlock &opts, FluidParams *p) {
+  PetscInt collision = p->collision == Collision::BGK ? 0 : 1;
+  PetscFunctionBeginUser;
+  PetscCall(opts.Choice("-lbm_collision", "collision model: bgk (single relaxation time) or trt (two relaxation times)",
+                        {"bgk", "trt"}, &collision));
+  p->collision = collision == 0 ? Collision::BGK : Collision::TRT;
+  PetscCall(opts.Real("-lbm_tau", "relaxation time tau (tau+ for TRT); viscosity nu = (tau - 1/2)/3", &p->tau, 0.5,
+                      PETSC_MAX_REAL, true));
+  PetscCall(opts.Real("-lbm_trt_magic", "TRT magic parameter (tau+ - 1/2)(tau- - 1/2); 3/16 puts bounce-back walls mid-link",
+                      &p->trt_magic, 0.0, PETSC_MAX_REAL, true));
+  PetscCall(opts.Int("-lbm_check_interval", "stability check (NaN, density, |u| > 0.3) every N steps (0: never)",
+                     &p->check_interval, 0));
+  PetscFunctionReturn(0);
+}
+
+LatticeFluid::~LatticeFluid() {
+  std::free(f_);
+  std::free(g_);
+  if (da1_) (void)DMDestroy(&da1_);
+  if (da3_) (void)DMDestroy(&da3_);
+}
+
+PetscErrorCode LatticeFluid::Setup(MPI_Comm comm, const PetscInt n[3], const bool periodic[3],
+                                   const FluidParams &params, const PetscInt procs[3]) {
+  PetscFunctionBeginUser;
+  PetscCheck(!da1_, comm, PETSC_ERR_ARG_WRONGSTATE, "LatticeFluid::Setup called twice");
+  for (int d = 0; d < 3; ++d)
+    PetscCheck(n[d] >= 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "Lattice size %" PetscInt_FMT " along axis %d: need >= 1 node",
+               n[d], d);
+  PetscCheck(params.tau > 0.5, comm, PETSC_ERR_ARG_OUTOFRANGE, "tau = %g: need tau > 1/2 (viscosity (tau - 1/2)/3 > 0)",
+             params.tau);
+  PetscCheck(params.pressure_axis < 0 || (params.pressure_axis < 3 && periodic[params.pressure_axis]), comm,
+             PETSC_ERR_ARG_WRONG, "The pressure drop needs a periodic axis; axis %d is not periodic",
+             params.pressure_axis);
+  comm_ = comm;
+  params_ = params;
+  for (int d = 0; d < 3; ++d) {
+    n_[d] = n[d];
+    periodic_[d] = periodic[d];
+  }
+  const DMBoundaryType bt[3] = {periodic[0] ? DM_BOUNDARY_PERIODIC : DM_BOUNDARY_NONE,
+                                periodic[1] ? DM_BOUNDARY_PERIODIC : DM_BOUNDARY_NONE,
+                                periodic[2] ? DM_BOUNDARY_PERIODIC : DM_BOUNDARY_NONE};
+  const PetscInt pm = procs ? procs[0] : PETSC_DECIDE, pn = procs ? procs[1] : PETSC_DECIDE,
+                 pp = procs ? procs[2] : PETSC_DECIDE;
+  // Stencil width 0: the DMDA gives decomposition, ownership and output vectors; the lattice keeps
+  // its own one-node halo and exchanges only the populations crossing each face.
+  PetscCall(DMDACreate3d(comm, bt[0], bt[1], bt[2], DMDA_STENCIL_BOX, n[0], n[1], n[2], pm, pn, pp, 1, 0, nullptr,
+                         nullptr, nullptr, &da1_));
+  PetscCall(DMSetUp(da1_));
+  PetscCall(DMDACreateCompatibleDMDA(da1_, 3, &da3_));
+  PetscCall(DMDAGetCorners(da1_, &start_[0], &start_[1], &start_[2], &size_[0], &size_[1], &size_[2]));
+  PetscCall(BuildNeighbours());
+
+  sx_ = size_[0] + 2;
+  sy_ = size_[1] + 2;
+  sz_ = size_[2] + 2;
+  const std::size_t cells = (std::size_t)(sx_ * sy_ * sz_);
+  stride_ = (cells + 7) / 8 * 8;
+  const std::size_t bytes = kQ * stride_ * sizeof(double);
+  f_ = static_cast<double *>(std::aligned_alloc(64, bytes));
+  g_ = static_cast<double *>(std::aligned_alloc(64, bytes));
+  PetscCheck(f_ && g_, PETSC_COMM_SELF, PETSC_ERR_MEM, "Cannot allocate %.3g GB for the lattice populations",
+             2.0 * bytes / 1e9);
+  std::memset(f_, 0, bytes);
+  std::memset(g_, 0, bytes);
+  PetscCall(SetSolid(SolidFunction(), 0));
+  const double zero[3] = {0, 0, 0};
+  PetscCall(Initialise(params.rho0, zero));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode LatticeFluid::BuildNeighbours() {
+  PetscInt m[3];
+  const PetscInt *l[3];
+  PetscMPIInt rank;
+  PetscFunctionBeginUser;
+  PetscCall(DMDAGetInfo(da1_, nullptr, nullptr, nullptr, nullptr, &m[0], &m[1], &m[2], nullptr, nullptr, nullptr,
+                        nullptr, nullptr, nullptr));
+  PetscCall(DMDAGetOwnershipRanges(da1_, &l[0], &l[1], &l[2]));
+  PetscCallMPI(MPI_Comm_rank(comm_, &rank));
+  // DMDA ranks are ordered x fastest: rank = px + m0 (py + m1 pz).
+  PetscInt p[3] = {rank % m[0], (rank / m[0]) % m[1], rank / (m[0] * m[1])};
+  for (int d = 0; d < 3; ++d) {
+    for (int s = 0; s < 2; ++s) {
+      PetscInt q[3] = {p[0], p[1], p[2]};
+      q[d] += s ? 1 : -1;
+      if (q[d] < 0 || q[d] >= m[d]) {
+        if (!periodic_[d]) {
+          nbr_[d][s] = MPI_PROC_NULL;
+          continue;
+        }
+        q[d] = (q[d] + m[d]) % m[d];
+      }
+      nbr_[d][s] = (PetscMPIInt)(q[0] + m[0] * (q[1] + m[1] * q[2]));
+    }
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode LatticeFluid::SetSolid(const geom::Assembly &assembly) {
+  PetscFunctionBeginUser;
+  PetscCall(SetSolid(
+      [&assembly](PetscInt i, PetscInt j, PetscInt k) {
+        return assembly.BodyAt({i + 0.5, j + 0.5, k + 0.5});
+      },
+      (int)assembly.Size()));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode LatticeFluid::SetSolid(const SolidFunction &body_at, int nbodies) {
+  PetscFunctionBeginUser;
+  nbodies_ = nbodies;
+  body_ft_.assign(6 * (std::size_t)nbodies, 0.0);
+  const std::size_t cells = (std::size_t)(sx_ * sy_ * sz_);
+  type_.assign(cells, kFluid);
+  std::vector<int> body(cells, -1);
+  for (std::int64_t lk = 0; lk < sz_; ++lk)
+    for (std::int64_t lj = 0; lj < sy_; ++lj)
+      for (std::int64_t li = 0; li < sx_; ++li) {
+        const std::int64_t c = li + sx_ * (lj + sy_ * lk);
+        PetscInt g[3] = {start_[0] + (PetscInt)li - 1, start_[1] + (PetscInt)lj - 1, start_[2] + (PetscInt)lk - 1};
+        bool outside = false;
+        for (int d = 0; d < 3; ++d) {
+          if (g[d] >= 0 && g[d] < n_[d]) continue;
+          if (periodic_[d])
+            g[d] = (g[d] + n_[d]) % n_[d];
+          else
+            outside = true;
+        }
+        if (outside) {
+          type_[c] = kWall;
+        } else if (body_at) {
+          const int b = body_at(g[0], g[1], g[2]);
+          PetscCheck(b < nbodies, comm_, PETSC_ERR_ARG_OUTOFRANGE, "Solid body id %d at node (%" PetscInt_FMT ",%" PetscInt_FMT
+                     ",%" PetscInt_FMT ") exceeds the %d bodies declared", b, g[0], g[1], g[2], nbodies);
+          if (b >= 0) {
+            type_[c] = kSolid;
+            body[c] = b;
+          }
+        }
+      }
+  body_ = std::move(body);
+  links_.clear();
+  for (std::int64_t k = 0; k < size_[2]; ++k)
+    for (std::int64_t j = 0; j < size_[1]; ++j)
+      for (std::int64_t i = 0; i < size_[0]; ++i) AddStaticLinks(Local(start_[0] + i, start_[1] + j, start_[2] + k));
+  BuildRuns();
+  PetscFunctionReturn(0);
+}
+
+void LatticeFluid::AddStaticLinks(std::int64_t src) {
+  if (type_[src] != kFluid) return;
+  const std::int64_t li = src % sx_, lj = (src / sx_) % sy_, lk = src / (sx_ * sy_);
+  for (int q = 1; q < kQ; ++q) {
+    const std::int64_t dst = src + Offset(q);
+    if (type_[dst] != kSolid && type_[dst] != kWall) continue;
+    // Link midpoint x + c/2 in global lattice coordinates (node at i + 1/2): the lever arm of its force.
+    const std::array<double, 3> r = {start_[0] + li - 1 + 0.5 + 0.5 * kC[q][0], start_[1] + lj - 1 + 0.5 + 0.5 * kC[q][1],
+                                     start_[2] + lk - 1 + 0.5 + 0.5 * kC[q][2]};
+    links_.push_back({src, dst, q, body_[dst], r});
+  }
+}
+
+void LatticeFluid::BuildRuns() {
+  runs_.clear();
+  for (std::int64_t k = 1; k <= size_[2]; ++k)
+    for (std::int64_t j = 1; j <= size_[1]; ++j) {
+      const std::int64_t row = sx_ * (j + sy_ * k);
+      std::int64_t i = 1;
+      while (i <= size_[0]) {
+        while (i <= size_[0] && type_[row + i] != kFluid) ++i;
+        const std::int64_t i0 = i;
+        while (i <= size_[0] && type_[row + i] == kFluid) ++i;
+        if (i > i0) runs_.push_back({row + i0, (std::int32_t)(i - i0)});
+      }
+    }
+  nodes_changed_ = false;
+}
+
+PetscErrorCode LatticeFluid::Initialise(double rho, const double u[3]) {
+  PetscFunctionBeginUser;
+  const std::size_t cells = (std::size_t)(sx_ * sy_ * sz_);
+  for (int q = 0; q < kQ; ++q) {
+    const double feq = Equilibrium(q, rho, u);
+    std::fill(Slot(q), Slot(q) + cells, feq);
+    std::fill(g_ + q * stride_, g_ + q * stride_ + cells, feq);
+  }
+  step_ = 0;
+  PetscFunctionReturn(0);
+}
+
+// Pull scheme: the halo plane on the low side of axis d needs the populations with c_d = +1 from
+// the low neighbour's last owned plane, and the high halo those with c_d = −1. Axes go in turn,
+// each over the halo rows the previous axes have filled, so edge and corner halos arrive too.
+PetscErrorCode LatticeFluid::Exchange() {
+  PetscFunctionBeginUser;
+  const std::int64_t ext[3][2] = {{1, size_[0] + 1}, {1, size_[1] + 1}, {1, size_[2] + 1}};
+  for (int d = 0; d < 3; ++d) {
+    if (nbr_[d][0] == MPI_PROC_NULL && nbr_[d][1] == MPI_PROC_NULL) continue;
+    const int a = (d + 1) % 3, b = (d + 2) % 3;
+    // Axes exchanged before d include their halo rows.
+    const std::int64_t alo = a < d ? 0 : ext[a][0], ahi = a < d ? ext[a][1] + 1 : ext[a][1];
+    const std::int64_t blo = b < d ? 0 : ext[b][0], bhi = b < d ? ext[b][1] + 1 : ext[b][1];
+    const std::int64_t plane = (ahi - alo) * (bhi - blo);
+    const std::int64_t sd[3] = {1, sx_, sx_ * sy_};
+    int up[5], down[5], nu = 0, nd = 0;
+    for (int q = 1; q < kQ; ++q) {
+      if (kC[q][d] == 1) up[nu++] = q;
+      if (kC[q][d] == -1) down[nd++] = q;
+    }
+    const std::size_t count = 5 * (std::size_t)plane;
+    sendbuf_.resize(2 * count);
+    recvbuf_.resize(2 * count);
+    auto pack = [&](double *buf, std::int64_t layer, const int *qs) {
+      std::size_t m = 0;
+      for (int t = 0; t < 5; ++t) {
+        const double *s = Slot(qs[t]);
+        for (std::int64_t jb = blo; jb < bhi; ++jb)
+          for (std::int64_t ja = alo; ja < ahi; ++ja) buf[m++] = s[layer * sd[d] + ja * sd[a] + jb * sd[b]];
+      }
+    };
+    auto unpack = [&](const double *buf, std::int64_t layer, const int *qs, double shift) {
+      std::size_t m = 0;
+      for (int t = 0; t < 5; ++t) {
+        double *s = Slot(qs[t]);
+        const double add = shift * kW[qs[t]];
+        for (std::int64_t jb = blo; jb < bhi; ++jb)
+          for (std::int64_t ja = alo; ja < ahi; ++ja) s[layer * sd[d] + ja * sd[a] + jb * sd[b]] = buf[m++] + add;
+      }
+    };
+    pack(sendbuf_.data(), size_[d], up);            // to the high neighbour's low halo
+    pack(sendbuf_.data() + count, 1, down);         // to the low neighbour's high halo
+    MPI_Request req[4];
+    const int tag_up = 700 + 2 * d, tag_down = 701 + 2 * d;
+    PetscCallMPI(MPI_Irecv(recvbuf_.data(), (int)count, MPI_DOUBLE, nbr_[d][0], tag_up, comm_, &req[0]));
+    PetscCallMPI(MPI_Irecv(recvbuf_.data() + count, (int)count, MPI_DOUBLE, nbr_[d][1], tag_down, comm_, &req[1]));
+    PetscCallMPI(MPI_Isend(sendbuf_.data(), (int)count, MPI_DOUBLE, nbr_[d][1], tag_up, comm_, &req[2]));
+    PetscCallMPI(MPI_Isend(sendbuf_.data() + count, (int)count, MPI_DOUBLE, nbr_[d][0], tag_down, comm_, &req[3]));
+    PetscCallMPI(MPI_Waitall(4, req, MPI_STATUSES_IGNORE));
+    // Periodic pressure jump (a density step across the periodic boundary, Zhang & Kwok 2006):
+    // populations entering at the inlet gain w_i Δρ, those re-entering at the outlet lose it.
+    const bool jump = params_.pressure_axis == d;
+    const double in = jump && start_[d] == 0 ? params_.pressure_drop : 0.0;
+    const double out = jump && start_[d] + size_[d] == n_[d] ? -params_.pressure_drop : 0.0;
+    if (nbr_[d][0] != MPI_PROC_NULL) unpack(recvbuf_.data(), 0, up, in);
+    if (nbr_[d][1] != MPI_PROC_NULL) unpack(recvbuf_.data() + count, size_[d] + 1, down, out);
+  }
+  PetscFunctionReturn(0);
+}
+
+// Half-way bounce-back written into the slot the pull reads: the node beyond the link holds, in
+// direction b̄, what x sent along b (Ladd 1994); a moving wall subtracts 2 w_b ρ₀ (c_b·u_b)/c_s²
+// (Aidun, Lu & Ding 1998). Momentum exchange: the solid receives [2 f_b* − correction] c_b.
+void LatticeFluid::BounceBack() {
+  std::fill(body_ft_.begin(), body_ft_.end(), 0.0);
+  for (const auto &L : links_) {
+    const double fb = Slot(L.dir)[L.src];
+    Slot(Opposite(L.dir))[L.dst] = fb;
+    if (L.body < 0) continue;
+    double *ft = &body_ft_[6 * (std::size_t)L.body];
+    const double F[3] = {2 * fb * kC[L.dir][0], 2 * fb * kC[L.dir][1], 2 * fb * kC[L.dir][2]};
+    ft[0] += F[0];
+    ft[1] += F[1];
+    ft[2] += F[2];
+    ft[3] += L.r[1] * F[2] - L.r[2] * F[1];
+    ft[4] += L.r[2] * F[0] - L.r[0] * F[2];
+    ft[5] += L.r[0] * F[1] - L.r[1] * F[0];
+  }
+  for (std::size_t m = 0; m < moving_.size(); ++m) {
+    const auto &L = moving_[m];
+    const double fb = Slot(L.dir)[L.src];
+    Slot(Opposite(L.dir))[L.dst] = fb - L.correction;
+    const double s = 2 * fb - L.correction;
+    moving_force_[m] = {s * kC[L.dir][0], s * kC[L.dir][1], s * kC[L.dir][2]};
+  }
+}
+
+PetscErrorCode LatticeFluid::Step() {
+  PetscFunctionBeginUser;
+  if (nodes_changed_) BuildRuns();
+  PetscCall(Exchange());
+  BounceBack();
+  CollisionRates rates;
+  rates.omega_plus = 1.0 / params_.tau;
+  rates.omega_minus = params_.collision == Collision::BGK
+                          ? rates.omega_plus
+                          : 1.0 / (0.5 + params_.trt_magic / (params_.tau - 0.5));
+  for (int d = 0; d < 3; ++d) rates.force[d] = params_.force[d];
+  std::int64_t off[kQ];
+  for (int q = 0; q < kQ; ++q) off[q] = Offset(q);
+  StreamCollide(f_, g_, stride_, off, runs_.data(), runs_.size(), rates);
+  std::swap(f_, g_);
+  ++step_;
+  if (params_.check_interval > 0 && step_ % params_.check_interval == 0) PetscCall(CheckStability());
+  PetscFunctionReturn(0);
+}
+
+bool LatticeFluid::Owns(PetscInt i, PetscInt j, PetscInt k) const {
+  return i >= start_[0] && i < start_[0] + size_[0] && j >= start_[1] && j < start_[1] + size_[1] && k >= start_[2] &&
+         k < start_[2] + size_[2];
+}
+
+NodeType LatticeFluid::TypeAt(PetscInt i, PetscInt j, PetscInt k) const {
+  return static_cast<NodeType>(type_[Local(i, j, k)]);
+}
+
+void LatticeFluid::Populations(PetscInt i, PetscInt j, PetscInt k, double f[kQ]) const {
+  const std::int64_t c = Local(i, j, k);
+  for (int q = 0; q < kQ; ++q) f[q] = Slot(q)[c];
+}
+
+void LatticeFluid::MacroscopicAt(std::int64_t c, double *rho, double u[3]) const {
+  double s = 0, j[3] = {0, 0, 0};
+  for (int q = 0; q < kQ; ++q) {
+    const double v = Slot(q)[c];
+    s += v;
+    for (int d = 0; d < 3; ++d) j[d] += kC[q][d] * v;
+  }
+  *rho = s;
+  // Post-collision momentum is Σ f c + F (Guo): the velocity at the node is (Σ f* c − F/2)/ρ.
+  for (int d = 0; d < 3; ++d) u[d] = (j[d] - 0.5 * params_.force[d]) / s;
+}
+
+void LatticeFluid::Macroscopic(PetscInt i, PetscInt j, PetscInt k, double *rho, double u[3]) const {
+  MacroscopicAt(Local(i, j, k), rho, u);
+}
+
+PetscErrorCode LatticeFluid::CheckStability() const {
+  PetscMPIInt rank, size;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm_, &rank));
+  PetscCallMPI(MPI_Comm_size(comm_, &size));
+  const double rho0 = params_.rho0;
+  double bad[5] = {0, 0, 0, 0, 0};  // i, j, k, |u|, rho
+  bool found = false;
+  for (const auto &r : runs_) {
+    for (std::int64_t c = r.base; c < r.base + r.length && !found; ++c) {
+      double rho, u[3];
+      MacroscopicAt(c, &rho, u);
+      const double umag = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+      if (std::isfinite(rho) && std::isfinite(umag) && rho > 0.5 * rho0 && rho < 1.5 * rho0 && umag <= 0.3) continue;
+      found = true;
+      bad[0] = (double)(start_[0] + c % sx_ - 1);
+      bad[1] = (double)(start_[1] + (c / sx_) % sy_ - 1);
+      bad[2] = (double)(start_[2] + c / (sx_ * sy_) - 1);
+      bad[3] = umag;
+      bad[4] = rho;
+    }
+    if (found) break;
+  }
+  PetscMPIInt mine = found ? rank : size, first;
+  PetscCallMPI(MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, comm_));
+  if (first == size) PetscFunctionReturn(0);
+  PetscCallMPI(MPI_Bcast(bad, 5, MPI_DOUBLE, first, comm_));
+  SETERRQ(comm_, PETSC_ERR_FP,
+          "LBM unstable at step %" PetscInt_FMT ", cell (%d,%d,%d): |u| = %.3g (Ma = %.3g), rho = %.6g, tau = %g (%s). "
+          "Increase -lbm_tau (>= 0.55 for BGK), reduce the drive, or refine the lattice.",
+          step_, (int)bad[0], (int)bad[1], (int)bad[2], bad[3], bad[3] / std::sqrt(kCs2), bad[4], params_.tau,
+          params_.collision == Collision::BGK ? "BGK" : "TRT");
+}
+
+PetscErrorCode LatticeFluid::WarnParameters(double expected_velocity) const {
+  PetscFunctionBeginUser;
+  if (params_.collision == Collision::BGK && params_.tau < 0.55)
+    PetscCall(PetscPrintf(comm_,
+                          "WARNING: tau = %g with BGK is close to the stability limit 1/2; use -lbm_tau >= 0.55 or "
+                          "-lbm_collision trt.\n",
+                          params_.tau));
+  const double ma = std::fabs(expected_velocity) / std::sqrt(kCs2);
+  if (ma > 0.1)
+    PetscCall(PetscPrintf(comm_,
+                          "WARNING: expected velocity %.3g (Mach %.3g) exceeds Ma = 0.1; compressibility errors grow "
+                          "as Ma^2. Reduce the drive or raise -lbm_tau.\n",
+                          expected_velocity, ma));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode LatticeFluid::SumFluid(double sum[4]) const {
+  double local[4] = {0, 0, 0, 0};
+  PetscFunctionBeginUser;
+  for (const auto &r : runs_)
+    for (std::int64_t c = r.base; c < r.base + r.length; ++c) {
+      double rho, u[3];
+      MacroscopicAt(c, &rho, u);
+      local[0] += u[0];
+      local[1] += u[1];
+      local[2] += u[2];
+      local[3] += 1.0;
+    }
+  PetscCallMPI(MPI_Allreduce(local, sum, 4, MPI_DOUBLE, MPI_SUM, comm_));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode LatticeFluid::MeanVelocity(double u[3]) const {
+  double s[4];
+  PetscFunctionBeginUser;
+  PetscCall(SumFluid(s));
+  const double cells = (double)n_[0] * n_[1] * n_[2];
+  for (int d = 0; d < 3; ++d) u[d] = s[d] / cells;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode LatticeFluid::MeanFluidVelocity(double u[3]) const {
+  double s[4];
+  PetscFunctionBeginUser;
+  PetscCall(SumFluid(s));
+  for (int d = 0; d < 3; ++d) u[d] = s[3] > 0 ? s[d] / s[3] : 0.0;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode LatticeFluid::FluidNodeCount(PetscInt *count) const {
+  double s[4];
+  PetscFunctionBeginUser;
+  PetscCall(SumFluid(s));
+  *count = (PetscInt)std::llround(s[3]);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode LatticeFluid::BodyForceTorque(int body, double ft[6]) const {
+  PetscFunctionBeginUser;
+  PetscCheck(body >= 0 && body < nbodies_, comm_, PETSC_ERR_ARG_OUTOFRANGE, "Body %d: the lattice has %d bodies", body,
+             nbodies_);
+  PetscCallMPI(MPI_Allreduce(&body_ft_[6 * (std::size_t)body], ft, 6, MPI_DOUBLE, MPI_SUM, comm_));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode LatticeFluid::BodyForce(int body, double F[3]) const {
+  double ft[6];
+  PetscFunctionBeginUser;
+  PetscCall(BodyForceTorque(body, ft));
+  for (int d = 0; d < 3; ++d) F[d] = ft[d];
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode LatticeFluid::BodyTorque(int body, const double centre[3], double T[3]) const {
+  double ft[6];
+  PetscFunctionBeginUser;
+  PetscCall(BodyForceTorque(body, ft));
+  // Σ (r − p) × F = Σ r × F − p × ΣF
+  T[0] = ft[3] - (centre[1] * ft[2] - centre[2] * ft[1]);
+  T[1] = ft[4] - (centre[2] * ft[0] - centre[0] * ft[2]);
+  T[2] = ft[5] - (centre[0] * ft[1] - centre[1] * ft[0]);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode LatticeFluid::SetMovingLinks(const std::vector<CutLink> &links) {
+  PetscFunctionBeginUser;
+  moving_.clear();
+  moving_.reserve(links.size());
+  for (const auto &L : links) {
+    PetscCheck(Owns(L.node[0], L.node[1], L.node[2]), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
+               "Moving link at node (%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT
+               ") is not owned by this rank; pass each link to the rank owning its fluid node",
+               L.node[0], L.node[1], L.node[2]);
+    PetscCheck(L.dir >= 1 && L.dir < kQ, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
+               "Moving link direction %d: need 1..18 (D3Q19 index, d3q19.h)", L.dir);
+    const std::int64_t src = Local(L.node[0], L.node[1], L.node[2]);
+    const double cu = kC[L.dir][0] * L.u_wall[0] + kC[L.dir][1] * L.u_wall[1] + kC[L.dir][2] * L.u_wall[2];
+    moving_.push_back({src, src + Offset(L.dir), L.dir, 2.0 * kW[L.dir] * params_.rho0 * cu / kCs2});
+  }
+  moving_force_.assign(moving_.size(), {0.0, 0.0, 0.0});
+  hook_used_ = true;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode LatticeFluid::CoverNode(const std::array<PetscInt, 3> &ijk, double momentum[3]) {
+  PetscFunctionBeginUser;
+  PetscCheck(Owns(ijk[0], ijk[1], ijk[2]), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
+             "CoverNode (%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT ") is not owned by this rank", ijk[0], ijk[1],
+             ijk[2]);
+  const std::int64_t c = Local(ijk[0], ijk[1], ijk[2]);
+  for (int d = 0; d < 3; ++d) momentum[d] = 0.0;
+  if (type_[c] != kFluid) PetscFunctionReturn(0);
+  for (int q = 0; q < kQ; ++q)
+    for (int d = 0; d < 3; ++d) momentum[d] += kC[q][d] * Slot(q)[c];
+  type_[c] = kCovered;
+  links_.erase(std::remove_if(links_.begin(), links_.end(), [c](const StaticLink &L) { return L.src == c; }),
+               links_.end());
+  nodes_changed_ = true;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode LatticeFluid::UncoverNode(const std::array<PetscInt, 3> &ijk, const double u_s[3], double *rho_bar) {
+  PetscFunctionBeginUser;
+  PetscCheck(Owns(ijk[0], ijk[1], ijk[2]), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
+             "UncoverNode (%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT ") is not owned by this rank", ijk[0],
+             ijk[1], ijk[2]);
+  const std::int64_t c = Local(ijk[0], ijk[1], ijk[2]);
+  PetscCheck(type_[c] == kCovered, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONGSTATE,
+             "UncoverNode (%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT ") was not covered (type %d)", ijk[0],
+             ijk[1], ijk[2], (int)type_[c]);
+  // ρ̄: mean density of the owned fluid neighbours (Nguyen & Ladd 2002), ρ₀ without any.
+  double sum = 0.0;
+  int count = 0;
+  for (int q = 1; q < kQ; ++q) {
+    const PetscInt i = ijk[0] + kC[q][0], j = ijk[1] + kC[q][1], k = ijk[2] + kC[q][2];
+    if (!Owns(i, j, k) || type_[Local(i, j, k)] != kFluid) continue;
+    double rho, u[3];
+    MacroscopicAt(Local(i, j, k), &rho, u);
+    sum += rho;
+    ++count;
+  }
+  *rho_bar = count ? sum / count : params_.rho0;
+  for (int q = 0; q < kQ; ++q) Slot(q)[c] = Equilibrium(q, *rho_bar, u_s);
+  type_[c] = kFluid;
+  AddStaticLinks(c);
+  nodes_changed_ = true;
+  PetscFunctionReturn(0);
+}
+
+void LatticeFluid::Ownership(PetscInt start[3], PetscInt size[3]) const {
+  for (int d = 0; d < 3; ++d) {
+    start[d] = start_[d];
+    size[d] = size_[d];
+  }
+}
+
+PetscErrorCode LatticeFluid::FillFields(Vec rho, Vec u, Vec type) const {
+  PetscScalar ***r, ***t, ****v;
+  PetscFunctionBeginUser;
+  PetscCall(DMDAVecGetArray(da1_, rho, &r));
+  PetscCall(DMDAVecGetArray(da1_, type, &t));
+  PetscCall(DMDAVecGetArrayDOF(da3_, u, &v));
+  for (PetscInt k = start_[2]; k < start_[2] + size_[2]; ++k)
+    for (PetscInt j = start_[1]; j < start_[1] + size_[1]; ++j)
+      for (PetscInt i = start_[0]; i < start_[0] + size_[0]; ++i) {
+        const std::int64_t c = Local(i, j, k);
+        double dens = params_.rho0, vel[3] = {0, 0, 0};
+        if (type_[c] == kFluid) MacroscopicAt(c, &dens, vel);
+        r[k][j][i] = dens;
+        t[k][j][i] = type_[c];
+        for (int d = 0; d < 3; ++d) v[k][j][i][d] = vel[d];
+      }
+  PetscCall(DMDAVecRestoreArray(da1_, rho, &r));
+  PetscCall(DMDAVecRestoreArray(da1_, type, &t));
+  PetscCall(DMDAVecRestoreArrayDOF(da3_, u, &v));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode LatticeFluid::WriteFields(StructuredFieldWriter &writer, PetscInt step, double time) {
+  Vec rho, u, type;
+  PetscFunctionBeginUser;
+  PetscCall(CheckStability());
+  PetscCall(DMCreateGlobalVector(da1_, &rho));
+  PetscCall(DMCreateGlobalVector(da1_, &type));
+  PetscCall(DMCreateGlobalVector(da3_, &u));
+  PetscCall(FillFields(rho, u, type));
+  PetscCall(writer.Write(step, time, {{rho, "density"}, {u, "velocity"}, {type, "node_type"}}));
+  PetscCall(VecDestroy(&rho));
+  PetscCall(VecDestroy(&type));
+  PetscCall(VecDestroy(&u));
+  PetscFunctionReturn(0);
+}
+
+std::size_t LatticeFluid::MemoryBytes() const {
+  return 2 * kQ * stride_ * sizeof(double) + type_.size() + body_.size() * sizeof(int) +
+         links_.size() * sizeof(StaticLink) + runs_.size() * sizeof(FluidRun) + moving_.size() * sizeof(MovingLink);
+}
+
+}  // namespace lbfe::lbm
