@@ -1,0 +1,592 @@
+#include "coupling/surface_lattice.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace lbfe::coupling {
+
+const int kVelocity[kQ][3] = {{0, 0, 0},  {1, 0, 0},  {-1, 0, 0}, {0, 1, 0},  {0, -1, 0}, {0, 0, 1},  {0, 0, -1},
+                              {1, 1, 0},  {-1, -1, 0}, {1, -1, 0}, {-1, 1, 0}, {1, 0, 1},  {-1, 0, -1}, {1, 0, -1},
+                              {-1, 0, 1}, {0, 1, 1},  {0, -1, -1}, {0, 1, -1}, {0, -1, 1}};
+const int kOpposite[kQ] = {0, 2, 1, 4, 3, 6, 5, 8, 7, 10, 9, 12, 11, 14, 13, 16, 15, 18, 17};
+
+namespace {
+
+// Crossings closer than this to a link's end (in link lengths) still count as on the link: they come
+// from nodes lying on the surface to rounding.
+constexpr double kEndTolerance = 1e-9;
+// q is kept away from 0 so that interpolated bounce-back never divides by it.
+constexpr double kMinQ = 1e-6;
+
+// Top-left rule: an edge function that is exactly zero counts as inside for exactly one of the two
+// directions of the edge. It is the symbolic perturbation of the query point by (-eps, eps^2) in the
+// projected (u, w) plane, so it is consistent across all triangles seen along the same line, and
+// a line through a shared edge or vertex of a non-folded fan hits exactly one triangle.
+inline bool OwnsZeroEdge(double du, double dw) { return dw > 0 || (dw == 0 && du > 0); }
+
+// Closest point of triangle (a, b, c) to p, as barycentric weights (Ericson, Real-Time Collision
+// Detection, 5.1.5).
+Vec3 ClosestPointWeights(const Vec3 &p, const Vec3 &a, const Vec3 &b, const Vec3 &c) {
+  auto sub = [](const Vec3 &x, const Vec3 &y) { return Vec3{x[0] - y[0], x[1] - y[1], x[2] - y[2]}; };
+  auto dot = [](const Vec3 &x, const Vec3 &y) { return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]; };
+  const Vec3 ab = sub(b, a), ac = sub(c, a), ap = sub(p, a);
+  const double d1 = dot(ab, ap), d2 = dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return {1, 0, 0};
+  const Vec3 bp = sub(p, b);
+  const double d3 = dot(ab, bp), d4 = dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return {0, 1, 0};
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+    const double v = d1 / (d1 - d3);
+    return {1 - v, v, 0};
+  }
+  const Vec3 cp = sub(p, c);
+  const double d5 = dot(ab, cp), d6 = dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return {0, 0, 1};
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+    const double w = d2 / (d2 - d6);
+    return {1 - w, 0, w};
+  }
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    return {0, 1 - w, w};
+  }
+  const double denom = 1.0 / (va + vb + vc);
+  const double v = vb * denom, w = vc * denom;
+  return {1 - v - w, v, w};
+}
+
+Vec3 Combine(const std::array<Vec3, 3> &p, const Vec3 &w) {
+  Vec3 r;
+  for (int a = 0; a < 3; ++a) r[a] = w[0] * p[0][a] + w[1] * p[1][a] + w[2] * p[2][a];
+  return r;
+}
+
+double Distance2(const Vec3 &a, const Vec3 &b) {
+  double s = 0;
+  for (int k = 0; k < 3; ++k) s += (a[k] - b[k]) * (a[k] - b[k]);
+  return s;
+}
+
+}  // namespace
+
+bool CrossLine(const Vec3 &o, const int d[3], const std::array<Vec3, 3> &p, double *t, Vec3 *w) {
+  // Frame: a = a unit axis normal to d, b = d x a, so that (a, b, d) is right-handed. Every vertex
+  // gets its projected coordinates (u, v) = (a.P, b.P) and its coordinate along the line s = d.P/|d|^2
+  // with P = p - o, computed the same way whichever triangle it belongs to.
+  int ka = -1, nonzero = 0;
+  for (int k = 0; k < 3; ++k) nonzero += d[k] != 0;
+  for (int k = 0; k < 3 && ka < 0; ++k)
+    if (nonzero == 1 ? d[(k + 2) % 3] != 0 : d[k] == 0) ka = k;
+  int a[3] = {0, 0, 0};
+  a[ka] = 1;
+  const int b[3] = {d[1] * a[2] - d[2] * a[1], d[2] * a[0] - d[0] * a[2], d[0] * a[1] - d[1] * a[0]};
+  const double dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+  double u[3], v[3], s[3];
+  for (int k = 0; k < 3; ++k) {
+    const double P[3] = {p[k][0] - o[0], p[k][1] - o[1], p[k][2] - o[2]};
+    u[k] = P[ka];
+    v[k] = b[0] * P[0] + b[1] * P[1] + b[2] * P[2];
+    s[k] = (d[0] * P[0] + d[1] * P[1] + d[2] * P[2]) / dd;
+  }
+  // Edge functions of the origin: E_k belongs to the edge opposite vertex k, from vertex k+1 to k+2.
+  // E(p, q) = u_p v_q - v_p u_q is exactly antisymmetric in floating point (this file is compiled
+  // without FMA contraction), which makes shared edges consistent.
+  double E[3];
+  for (int k = 0; k < 3; ++k) {
+    const int i = (k + 1) % 3, j = (k + 2) % 3;
+    const double A = u[i] * v[j], B = v[i] * u[j];
+    E[k] = A - B;
+  }
+  const double det = E[0] + E[1] + E[2];
+  if (det == 0) return false;
+  const double sgn = det > 0 ? 1.0 : -1.0;
+  for (int k = 0; k < 3; ++k) {
+    const double e = sgn * E[k];
+    if (e < 0) return false;
+    if (e == 0) {
+      const int i = (k + 1) % 3, j = (k + 2) % 3;
+      if (!OwnsZeroEdge(sgn * (u[j] - u[i]), sgn * (v[j] - v[i]))) return false;
+    }
+  }
+  *w = {E[0] / det, E[1] / det, E[2] / det};
+  *t = (*w)[0] * s[0] + (*w)[1] * s[1] + (*w)[2] * s[2];
+  return true;
+}
+
+PetscErrorCode SurfaceLattice::Setup(const LatticeBox &box, PetscInt halo) {
+  PetscFunctionBeginUser;
+  PetscCheck(halo >= 2, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
+             "SurfaceLattice halo %" PetscInt_FMT " is too thin: at least 2 nodes are needed", halo);
+  for (int a = 0; a < 3; ++a) {
+    PetscCheck(box.n[a] > 0 && box.lo[a] >= 0 && box.hi[a] <= box.n[a] && box.lo[a] < box.hi[a], PETSC_COMM_SELF,
+               PETSC_ERR_ARG_OUTOFRANGE,
+               "SurfaceLattice axis %d: owned nodes [%" PetscInt_FMT ", %" PetscInt_FMT ") must be a non-empty part of "
+               "[0, %" PetscInt_FMT ")",
+               a, box.lo[a], box.hi[a], box.n[a]);
+  }
+  box_ = box;
+  halo_ = halo;
+  for (int a = 0; a < 3; ++a) {
+    origin_[a] = box.lo[a] - halo;
+    dim_[a] = box.hi[a] - box.lo[a] + 2 * halo;
+  }
+  const size_t count = static_cast<size_t>(dim_[0]) * dim_[1] * dim_[2];
+  state_.assign(count, kFluid);
+  near_.assign(count, 0);
+  near_list_.clear();
+  bin_start_.assign(count + 1, 0);
+  built_ = false;
+  PetscFunctionReturn(0);
+}
+
+Index3 SurfaceLattice::Global(PetscInt rx, PetscInt ry, PetscInt rz) const {
+  Index3 g{origin_[0] + rx, origin_[1] + ry, origin_[2] + rz};
+  for (int a = 0; a < 3; ++a)
+    if (box_.periodic[a]) g[a] = ((g[a] % box_.n[a]) + box_.n[a]) % box_.n[a];
+  return g;
+}
+
+bool SurfaceLattice::Owned(PetscInt rx, PetscInt ry, PetscInt rz) const {
+  const PetscInt r[3] = {rx, ry, rz};
+  for (int a = 0; a < 3; ++a)
+    if (r[a] < halo_ || r[a] >= dim_[a] - halo_) return false;
+  return true;
+}
+
+PetscInt SurfaceLattice::BodyAt(const Index3 &g) const {
+  PetscInt r[3];
+  for (int a = 0; a < 3; ++a) {
+    r[a] = g[a] - origin_[a];
+    if (box_.periodic[a]) {
+      if (r[a] < 0) r[a] += box_.n[a];
+      if (r[a] >= dim_[a]) r[a] -= box_.n[a];
+    }
+    if (r[a] < 0 || r[a] >= dim_[a]) return kUnknown;
+  }
+  return state_[Linear(r[0], r[1], r[2])];
+}
+
+PetscInt SurfaceLattice::OwnedSolidCount() const {
+  PetscInt count = 0;
+  for (PetscInt rz = halo_; rz < dim_[2] - halo_; ++rz)
+    for (PetscInt ry = halo_; ry < dim_[1] - halo_; ++ry)
+      for (PetscInt rx = halo_; rx < dim_[0] - halo_; ++rx) count += state_[Linear(rx, ry, rz)] >= 0;
+  return count;
+}
+
+PetscErrorCode SurfaceLattice::Place(const TriangleSurface &s, bool whole_bodies) {
+  PetscFunctionBeginUser;
+  const size_t nt = s.tri.size();
+  PetscCheck(s.body.size() == nt, PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ,
+             "TriangleSurface: %zu triangles but %zu body ids", nt, s.body.size());
+  placed_.clear();
+  // Region of interest in coordinates: the region's nodes plus one spacing (a link's reach).
+  Vec3 rlo, rhi;
+  for (int a = 0; a < 3; ++a) {
+    rlo[a] = origin_[a] - 1.0;
+    rhi[a] = origin_[a] + dim_[a] + 1.0;
+  }
+  auto bounds = [&](PetscInt t, Vec3 *lo, Vec3 *hi) {
+    for (int a = 0; a < 3; ++a) {
+      (*lo)[a] = PETSC_MAX_REAL;
+      (*hi)[a] = PETSC_MIN_REAL;
+    }
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 &x = s.x[s.tri[t][k]];
+      for (int a = 0; a < 3; ++a) {
+        (*lo)[a] = std::min((*lo)[a], x[a]);
+        (*hi)[a] = std::max((*hi)[a], x[a]);
+      }
+    }
+  };
+  // Periodic images m * n along each axis whose box [lo, hi] + shift meets the region.
+  auto images = [&](const Vec3 &lo, const Vec3 &hi, std::vector<Vec3> *shifts) {
+    shifts->clear();
+    PetscInt mlo[3], mhi[3];
+    for (int a = 0; a < 3; ++a) {
+      if (box_.periodic[a]) {
+        const double L = static_cast<double>(box_.n[a]);
+        mlo[a] = static_cast<PetscInt>(std::ceil((rlo[a] - hi[a]) / L));
+        mhi[a] = static_cast<PetscInt>(std::floor((rhi[a] - lo[a]) / L));
+      } else {
+        mlo[a] = 0;
+        mhi[a] = (hi[a] >= rlo[a] && lo[a] <= rhi[a]) ? 0 : -1;
+      }
+    }
+    for (PetscInt mz = mlo[2]; mz <= mhi[2]; ++mz)
+      for (PetscInt my = mlo[1]; my <= mhi[1]; ++my)
+        for (PetscInt mx = mlo[0]; mx <= mhi[0]; ++mx)
+          shifts->push_back({static_cast<double>(mx * box_.n[0]), static_cast<double>(my * box_.n[1]),
+                             static_cast<double>(mz * box_.n[2])});
+  };
+  for (size_t t = 0; t < nt; ++t)
+    for (int k = 0; k < 3; ++k)
+      PetscCheck(s.tri[t][k] >= 0 && static_cast<size_t>(s.tri[t][k]) < s.x.size(), PETSC_COMM_SELF,
+                 PETSC_ERR_ARG_OUTOFRANGE, "TriangleSurface: triangle %zu refers to vertex %" PetscInt_FMT " of %zu", t,
+                 s.tri[t][k], s.x.size());
+  std::vector<Vec3> shifts;
+  auto place = [&](PetscInt t, const std::vector<Vec3> &sh) {
+    for (const Vec3 &shift : sh) {
+      Placed pl;
+      for (int k = 0; k < 3; ++k)
+        for (int a = 0; a < 3; ++a) pl.p[k][a] = s.x[s.tri[t][k]][a] + shift[a];
+      pl.shift = shift;
+      pl.tri = t;
+      pl.body = s.body[t];
+      placed_.push_back(pl);
+    }
+  };
+  if (whole_bodies) {
+    // Insideness by parity needs each body image complete, not only its triangles in the region.
+    PetscInt nb = 0;
+    for (PetscInt b : s.body) {
+      PetscCheck(b >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "TriangleSurface: body id %" PetscInt_FMT
+                 " is negative; bodies are numbered from 0", b);
+      nb = std::max(nb, b + 1);
+    }
+    std::vector<Vec3> blo(nb, Vec3{PETSC_MAX_REAL, PETSC_MAX_REAL, PETSC_MAX_REAL}),
+        bhi(nb, Vec3{PETSC_MIN_REAL, PETSC_MIN_REAL, PETSC_MIN_REAL});
+    for (size_t t = 0; t < nt; ++t) {
+      Vec3 lo, hi;
+      bounds(t, &lo, &hi);
+      for (int a = 0; a < 3; ++a) {
+        blo[s.body[t]][a] = std::min(blo[s.body[t]][a], lo[a]);
+        bhi[s.body[t]][a] = std::max(bhi[s.body[t]][a], hi[a]);
+      }
+    }
+    std::vector<std::vector<Vec3>> body_shifts(nb);
+    for (PetscInt b = 0; b < nb; ++b)
+      if (blo[b][0] <= bhi[b][0]) images(blo[b], bhi[b], &body_shifts[b]);
+    for (size_t t = 0; t < nt; ++t) place(t, body_shifts[s.body[t]]);
+  } else {
+    for (size_t t = 0; t < nt; ++t) {
+      Vec3 lo, hi;
+      bounds(t, &lo, &hi);
+      images(lo, hi, &shifts);
+      place(t, shifts);
+    }
+  }
+  PetscFunctionReturn(0);
+}
+
+void SurfaceLattice::Bin() {
+  // Voxel r spans [origin + r, origin + r + 1] (closed) around node r; a triangle goes into every
+  // voxel its bounding box touches, so a link, which lies in the two voxels of its end nodes,
+  // finds every triangle it can cross in their bins.
+  const size_t count = state_.size();
+  std::fill(bin_start_.begin(), bin_start_.end(), 0);
+  auto range = [&](const Placed &pl, PetscInt lo[3], PetscInt hi[3]) {
+    for (int a = 0; a < 3; ++a) {
+      const double mn = std::min({pl.p[0][a], pl.p[1][a], pl.p[2][a]}) - origin_[a];
+      const double mx = std::max({pl.p[0][a], pl.p[1][a], pl.p[2][a]}) - origin_[a];
+      lo[a] = std::max<PetscInt>(0, static_cast<PetscInt>(std::ceil(mn - 1.0 - 1e-9)));
+      hi[a] = std::min<PetscInt>(dim_[a] - 1, static_cast<PetscInt>(std::floor(mx + 1e-9)));
+    }
+  };
+  PetscInt lo[3], hi[3];
+  for (const Placed &pl : placed_) {
+    range(pl, lo, hi);
+    for (PetscInt z = lo[2]; z <= hi[2]; ++z)
+      for (PetscInt y = lo[1]; y <= hi[1]; ++y)
+        for (PetscInt x = lo[0]; x <= hi[0]; ++x) ++bin_start_[Linear(x, y, z) + 1];
+  }
+  for (size_t i = 0; i < count; ++i) bin_start_[i + 1] += bin_start_[i];
+  bin_items_.resize(bin_start_[count]);
+  std::vector<PetscInt> fill(bin_start_.begin(), bin_start_.end() - 1);
+  for (size_t t = 0; t < placed_.size(); ++t) {
+    range(placed_[t], lo, hi);
+    for (PetscInt z = lo[2]; z <= hi[2]; ++z)
+      for (PetscInt y = lo[1]; y <= hi[1]; ++y)
+        for (PetscInt x = lo[0]; x <= hi[0]; ++x) bin_items_[fill[Linear(x, y, z)]++] = static_cast<PetscInt>(t);
+  }
+  stamp_.assign(placed_.size(), 0);
+  stamp_value_ = 0;
+
+  // Near flags: bit 0 within 0.6 of a triangle's box (the surface, having moved at most 0.5, may have
+  // swept the node); bit 1 within 1.05 (a link from the node may reach the triangle).
+  for (PetscInt r : near_list_) near_[r] = 0;
+  near_list_.clear();
+  for (const Placed &pl : placed_) {
+    for (int bit = 0; bit < 2; ++bit) {
+      const double margin = bit == 0 ? 0.6 : 1.05;
+      for (int a = 0; a < 3; ++a) {
+        const double mn = std::min({pl.p[0][a], pl.p[1][a], pl.p[2][a]}) - origin_[a] - 0.5;
+        const double mx = std::max({pl.p[0][a], pl.p[1][a], pl.p[2][a]}) - origin_[a] - 0.5;
+        lo[a] = std::max<PetscInt>(0, static_cast<PetscInt>(std::ceil(mn - margin)));
+        hi[a] = std::min<PetscInt>(dim_[a] - 1, static_cast<PetscInt>(std::floor(mx + margin)));
+      }
+      const uint8_t mask = static_cast<uint8_t>(1u << bit);
+      for (PetscInt z = lo[2]; z <= hi[2]; ++z)
+        for (PetscInt y = lo[1]; y <= hi[1]; ++y)
+          for (PetscInt x = lo[0]; x <= hi[0]; ++x) {
+            const PetscInt r = Linear(x, y, z);
+            if (!near_[r]) near_list_.push_back(r);
+            near_[r] |= mask;
+          }
+    }
+  }
+}
+
+void SurfaceLattice::Gather(const PetscInt *nodes, int count, std::vector<PetscInt> *placed) const {
+  placed->clear();
+  ++stamp_value_;
+  for (int i = 0; i < count; ++i)
+    for (PetscInt k = bin_start_[nodes[i]]; k < bin_start_[nodes[i] + 1]; ++k) {
+      const PetscInt t = bin_items_[k];
+      if (stamp_[t] != stamp_value_) {
+        stamp_[t] = stamp_value_;
+        placed->push_back(t);
+      }
+    }
+}
+
+PetscErrorCode SurfaceLattice::ClassifyByColumns() {
+  PetscFunctionBeginUser;
+  // Parity along +z from below the region: node z is inside body b when an odd number of b's
+  // crossings lie below it. The same predicate (CrossLine along +z) is used by Update, so the two
+  // agree on every column.
+  const PetscInt ncol = dim_[0] * dim_[1];
+  std::vector<std::vector<std::pair<double, PetscInt>>> column(ncol);
+  const int up[3] = {0, 0, 1};
+  for (const Placed &pl : placed_) {
+    PetscInt lo[2], hi[2];
+    for (int a = 0; a < 2; ++a) {
+      const double mn = std::min({pl.p[0][a], pl.p[1][a], pl.p[2][a]}) - origin_[a] - 0.5;
+      const double mx = std::max({pl.p[0][a], pl.p[1][a], pl.p[2][a]}) - origin_[a] - 0.5;
+      lo[a] = std::max<PetscInt>(0, static_cast<PetscInt>(std::ceil(mn - 1e-9)));
+      hi[a] = std::min<PetscInt>(dim_[a] - 1, static_cast<PetscInt>(std::floor(mx + 1e-9)));
+    }
+    for (PetscInt y = lo[1]; y <= hi[1]; ++y)
+      for (PetscInt x = lo[0]; x <= hi[0]; ++x) {
+        double t;
+        Vec3 w;
+        if (CrossLine(Position(x, y, 0), up, pl.p, &t, &w)) column[y * dim_[0] + x].push_back({t, pl.body});
+      }
+  }
+  std::vector<PetscInt> inside;
+  for (PetscInt y = 0; y < dim_[1]; ++y)
+    for (PetscInt x = 0; x < dim_[0]; ++x) {
+      auto &c = column[y * dim_[0] + x];
+      std::sort(c.begin(), c.end());
+      inside.clear();
+      size_t next = 0;
+      for (PetscInt z = 0; z < dim_[2]; ++z) {
+        for (; next < c.size() && c[next].first < static_cast<double>(z); ++next) {
+          auto it = std::find(inside.begin(), inside.end(), c[next].second);
+          if (it == inside.end()) inside.push_back(c[next].second);
+          else inside.erase(it);
+        }
+        state_[Linear(x, y, z)] = inside.empty() ? kFluid : *std::min_element(inside.begin(), inside.end());
+      }
+    }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SurfaceLattice::Build(const TriangleSurface &s) {
+  PetscFunctionBeginUser;
+  PetscCheck(!state_.empty(), PETSC_COMM_SELF, PETSC_ERR_ORDER, "SurfaceLattice::Build called before Setup");
+  PetscCall(Place(s, true));
+  PetscCall(ClassifyByColumns());
+  PetscCall(Place(s, false));
+  Bin();
+  covered_.clear();
+  uncovered_.clear();
+  reclassified_ = 0;
+  PetscCall(FindLinks());
+  built_ = true;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SurfaceLattice::ReclassifyNear() {
+  PetscFunctionBeginUser;
+  // A node within reach of the moved surface takes its state from the nearest node along an axis
+  // that the surface cannot have reached (unchanged state), flipped once per crossing of each body
+  // between the two (parity is per body, so touching bodies do not interfere).
+  std::vector<PetscInt> band;
+  for (PetscInt r : near_list_)
+    if (near_[r] & 1u) band.push_back(r);
+  std::vector<PetscInt> cells, tris, inside;
+  const PetscInt stride[3] = {1, dim_[0], dim_[0] * dim_[1]};
+  for (PetscInt r : band) {
+    const PetscInt c[3] = {r % dim_[0], (r / dim_[0]) % dim_[1], r / (dim_[0] * dim_[1])};
+    PetscInt best = PETSC_MAX_INT, best_axis = -1, best_sign = 0;
+    for (int a = 0; a < 3; ++a)
+      for (int sg = -1; sg <= 1; sg += 2)
+        for (PetscInt k = 1; k < best; ++k) {
+          const PetscInt ca = c[a] + sg * k;
+          if (ca < 0 || ca >= dim_[a]) break;
+          const PetscInt q = r + sg * k * stride[a];
+          if (!(near_[q] & 1u) && state_[q] != kUnknown) {
+            best = k;
+            best_axis = a;
+            best_sign = sg;
+            break;
+          }
+        }
+    if (best_axis < 0) {
+      state_[r] = kUnknown;
+      continue;
+    }
+    const PetscInt anchor = r + best_sign * best * stride[best_axis];
+    const PetscInt lower = best_sign > 0 ? r : anchor;
+    cells.clear();
+    for (PetscInt k = 0; k <= best; ++k) cells.push_back(lower + k * stride[best_axis]);
+    Gather(cells.data(), static_cast<int>(cells.size()), &tris);
+    inside.clear();
+    if (state_[anchor] >= 0) inside.push_back(state_[anchor]);
+    int d[3] = {0, 0, 0};
+    d[best_axis] = 1;
+    const PetscInt lc[3] = {lower % dim_[0], (lower / dim_[0]) % dim_[1], lower / (dim_[0] * dim_[1])};
+    const Vec3 o = Position(lc[0], lc[1], lc[2]);
+    // Crossings in [lower, upper): the same half-open rule as the column scan.
+    for (PetscInt t : tris) {
+      double tc;
+      Vec3 w;
+      if (!CrossLine(o, d, placed_[t].p, &tc, &w) || tc < 0 || tc >= static_cast<double>(best)) continue;
+      auto it = std::find(inside.begin(), inside.end(), placed_[t].body);
+      if (it == inside.end()) inside.push_back(placed_[t].body);
+      else inside.erase(it);
+    }
+    state_[r] = inside.empty() ? kFluid : *std::min_element(inside.begin(), inside.end());
+  }
+  reclassified_ = static_cast<PetscInt>(band.size());
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SurfaceLattice::FindLinks() {
+  PetscFunctionBeginUser;
+  links_.clear();
+  std::vector<PetscInt> tris;
+  for (PetscInt r : near_list_) {
+    if (!(near_[r] & 2u) || state_[r] != kFluid) continue;
+    const PetscInt rx = r % dim_[0], ry = (r / dim_[0]) % dim_[1], rz = r / (dim_[0] * dim_[1]);
+    if (!Owned(rx, ry, rz)) continue;
+    const Index3 g = Global(rx, ry, rz);
+    const Vec3 o = Position(rx, ry, rz);
+    for (int i = 1; i < kQ; ++i) {
+      const PetscInt nx = rx + kVelocity[i][0], ny = ry + kVelocity[i][1], nz = rz + kVelocity[i][2];
+      const PetscInt gn[3] = {origin_[0] + nx, origin_[1] + ny, origin_[2] + nz};
+      bool outside = false;
+      for (int a = 0; a < 3; ++a) outside |= !box_.periodic[a] && (gn[a] < 0 || gn[a] >= box_.n[a]);
+      if (outside) continue;  // a domain wall, not a body
+      const PetscInt rn = Linear(nx, ny, nz);
+      const int32_t b = state_[rn];
+      if (b == kFluid) continue;
+      PetscCheck(b != kUnknown, PETSC_COMM_SELF, PETSC_ERR_PLIB,
+                 "node (%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT
+                 ") next to owned fluid could not be classified: increase the SurfaceLattice halo",
+                 g[0], g[1], g[2]);
+      const PetscInt ends[2] = {r, rn};
+      Gather(ends, 2, &tris);
+      CutLink best{g, i, PETSC_MAX_REAL, -1, {0, 0, 0}, {0, 0, 0}, b};
+      for (PetscInt t : tris) {
+        if (placed_[t].body != b) continue;
+        double tc;
+        Vec3 w;
+        if (!CrossLine(o, kVelocity[i], placed_[t].p, &tc, &w)) continue;
+        if (tc < -kEndTolerance || tc > 1 + kEndTolerance || tc >= best.q) continue;
+        best.q = tc;
+        best.tri = placed_[t].tri;
+        best.w = w;
+        const Vec3 x = Combine(placed_[t].p, w);
+        for (int a = 0; a < 3; ++a) best.point[a] = x[a] - placed_[t].shift[a];
+      }
+      PetscCheck(best.tri >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
+                 "link from fluid node (%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT
+                 ") along direction %d into body %d crosses none of its triangles: the body's surface is not "
+                 "closed (check the mesh's boundary facets)",
+                 g[0], g[1], g[2], i, (int)b);
+      best.q = std::min(1.0, std::max(kMinQ, best.q));
+      links_.push_back(best);
+    }
+  }
+  // A deterministic order (by node, then direction) independent of the triangle order and ranks.
+  std::sort(links_.begin(), links_.end(), [](const CutLink &a, const CutLink &b) {
+    if (a.node[2] != b.node[2]) return a.node[2] < b.node[2];
+    if (a.node[1] != b.node[1]) return a.node[1] < b.node[1];
+    if (a.node[0] != b.node[0]) return a.node[0] < b.node[0];
+    return a.dir < b.dir;
+  });
+  PetscFunctionReturn(0);
+}
+
+bool SurfaceLattice::ClosestOnBody(PetscInt r, PetscInt body, FlippedNode *out) const {
+  const PetscInt rx = r % dim_[0], ry = (r / dim_[0]) % dim_[1], rz = r / (dim_[0] * dim_[1]);
+  PetscInt cells[27];
+  int n = 0;
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const PetscInt x = rx + dx, y = ry + dy, z = rz + dz;
+        if (x >= 0 && y >= 0 && z >= 0 && x < dim_[0] && y < dim_[1] && z < dim_[2]) cells[n++] = Linear(x, y, z);
+      }
+  std::vector<PetscInt> tris;
+  Gather(cells, n, &tris);
+  const Vec3 p = Position(rx, ry, rz);
+  double best = PETSC_MAX_REAL;
+  for (PetscInt t : tris) {
+    const Placed &pl = placed_[t];
+    if (pl.body != body) continue;
+    const Vec3 w = ClosestPointWeights(p, pl.p[0], pl.p[1], pl.p[2]);
+    const Vec3 x = Combine(pl.p, w);
+    const double d2 = Distance2(x, p);
+    if (d2 < best) {
+      best = d2;
+      out->tri = pl.tri;
+      out->w = w;
+      for (int a = 0; a < 3; ++a) out->point[a] = x[a] - pl.shift[a];
+    }
+  }
+  out->body = body;
+  out->node = Global(rx, ry, rz);
+  return best < PETSC_MAX_REAL;
+}
+
+PetscErrorCode SurfaceLattice::FindFlipped(const std::vector<int32_t> &old_state) {
+  PetscFunctionBeginUser;
+  covered_.clear();
+  uncovered_.clear();
+  size_t i = 0;
+  for (PetscInt r : near_list_) {
+    if (!(near_[r] & 1u)) continue;
+    const int32_t before = old_state[i++], after = state_[r];
+    if (before == after) continue;
+    const PetscInt rx = r % dim_[0], ry = (r / dim_[0]) % dim_[1], rz = r / (dim_[0] * dim_[1]);
+    if (!Owned(rx, ry, rz)) continue;
+    PetscCheck(after != kUnknown && before != kUnknown, PETSC_COMM_SELF, PETSC_ERR_PLIB,
+               "owned node (%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT
+               ") could not be classified: increase the SurfaceLattice halo",
+               origin_[0] + rx, origin_[1] + ry, origin_[2] + rz);
+    FlippedNode f;
+    // A node passing straight from one body to another (touching bodies) is covered by the second.
+    if (after >= 0) {
+      PetscCheck(ClosestOnBody(r, after, &f), PETSC_COMM_SELF, PETSC_ERR_PLIB, "covered node without nearby surface");
+      covered_.push_back(f);
+    }
+    if (before >= 0 && after == kFluid) {
+      PetscCheck(ClosestOnBody(r, before, &f), PETSC_COMM_SELF, PETSC_ERR_PLIB,
+                 "uncovered node without nearby surface");
+      uncovered_.push_back(f);
+    }
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SurfaceLattice::Update(const TriangleSurface &s) {
+  PetscFunctionBeginUser;
+  PetscCheck(built_, PETSC_COMM_SELF, PETSC_ERR_ORDER, "SurfaceLattice::Update called before Build");
+  PetscCall(Place(s, false));
+  Bin();
+  std::vector<int32_t> old_state;
+  for (PetscInt r : near_list_)
+    if (near_[r] & 1u) old_state.push_back(state_[r]);
+  PetscCall(ReclassifyNear());
+  PetscCall(FindFlipped(old_state));
+  PetscCall(FindLinks());
+  PetscFunctionReturn(0);
+}
+
+}  // namespace lbfe::coupling

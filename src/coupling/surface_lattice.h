@@ -1,0 +1,145 @@
+// The solid surface on the lattice: cut links, solid nodes, covered and uncovered nodes.
+//
+// The surface is a set of triangles (the boundary facets of the FE mesh at X + u) in lattice units,
+// each belonging to one closed body. A SurfaceLattice covers the lattice nodes a rank owns plus a
+// halo, and from the triangles near it finds
+//   - which nodes are inside a body (solid, with the body's id) and which are fluid;
+//   - every D3Q19 link from an owned fluid node into a solid node: the crossing fraction q, the
+//     triangle crossed and the barycentric weights of the crossing point (REFERENCES §3);
+//   - when the surface has moved, the owned nodes it covered (fluid -> solid) and uncovered.
+//
+// Robustness: every crossing is decided by one watertight predicate (2-D edge functions in the plane
+// normal to the link, with a top-left rule for exact zeros), so a link through an edge or vertex
+// shared by two triangles is cut exactly once, whatever the triangles' orientation. Insideness is
+// the parity of crossings per body (so touching or overlapping bodies do not spoil each other), and
+// periodic axes are handled by placing shifted images of the triangles.
+//
+// Cost: the initial Build classifies the region by one column scan. Update re-classifies only the
+// nodes within reach of the moved triangles (their bounding boxes plus 0.75): those nodes get their
+// state from a nearby node the surface cannot have reached (old state) and the parity of crossings
+// between the two. The rest of the lattice is not visited.
+#pragma once
+
+#include <petscsys.h>
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace lbfe::coupling {
+
+using Vec3 = std::array<double, 3>;
+using Index3 = std::array<PetscInt, 3>;
+
+// D3Q19 velocities: 0 rest, 1-6 (±1,0,0)-type, 7-18 (±1,±1,0)-type; kOpposite[i] has c = -c_i.
+constexpr int kQ = 19;
+extern const int kVelocity[kQ][3];
+extern const int kOpposite[kQ];
+
+// A triangulated surface in lattice units (the FE boundary at its current position).
+struct TriangleSurface {
+  std::vector<Vec3> x;                      // vertex positions (unwrapped: may lie outside [0, n])
+  std::vector<Vec3> v;                      // vertex velocities (lattice units per step)
+  std::vector<std::array<PetscInt, 3>> tri;  // vertex indices (orientation not required)
+  std::vector<PetscInt> body;               // body id >= 0 per triangle; each body's surface is closed
+};
+
+// The lattice and the part of it this rank owns.
+struct LatticeBox {
+  Index3 n{0, 0, 0};                        // nodes per axis; the domain spans [0, n]
+  std::array<bool, 3> periodic{false, false, false};
+  Index3 lo{0, 0, 0}, hi{0, 0, 0};          // owned nodes [lo, hi), global indices
+};
+
+// A link from fluid node `node` along c_dir into the solid.
+struct CutLink {
+  Index3 node;     // fluid node, global index in [0, n)
+  int dir;         // D3Q19 direction pointing into the solid
+  double q;        // crossing at node + q c_dir, q in (0, 1]
+  PetscInt tri;    // triangle crossed (index into the TriangleSurface)
+  Vec3 w;          // barycentric weights of the crossing on the triangle's vertices (sum 1)
+  Vec3 point;      // crossing point, in the coordinates of the triangle's vertices (torque arm)
+  PetscInt body;
+};
+
+// A node whose state changed in the last Update, with the surface point closest to it.
+struct FlippedNode {
+  Index3 node;     // global index in [0, n)
+  PetscInt body;   // the body that covered it (covered) or left it (uncovered)
+  PetscInt tri;
+  Vec3 w;          // barycentric weights of the closest surface point
+  Vec3 point;      // that point, in the triangle's vertex coordinates
+};
+
+class SurfaceLattice {
+ public:
+  // halo: nodes beyond the owned block whose state is kept (>= 2; wider helps the local inside test
+  // near rank boundaries).
+  PetscErrorCode Setup(const LatticeBox &box, PetscInt halo = 5);
+  // Classifies every node of the region from scratch. `s` must hold every triangle of every body
+  // whose extent reaches the region (used once, at start).
+  PetscErrorCode Build(const TriangleSurface &s);
+  // After the surface moved by at most half a lattice spacing: re-classifies the nodes near it,
+  // records covered and uncovered owned nodes, and rebuilds the cut links. `s` needs only the
+  // triangles that reach the region.
+  PetscErrorCode Update(const TriangleSurface &s);
+
+  const std::vector<CutLink> &Links() const { return links_; }
+  const std::vector<FlippedNode> &Covered() const { return covered_; }
+  const std::vector<FlippedNode> &Uncovered() const { return uncovered_; }
+  // Body id at a global node index inside the region (wrapped or not), -1 for fluid.
+  PetscInt BodyAt(const Index3 &g) const;
+  // Number of owned solid nodes.
+  PetscInt OwnedSolidCount() const;
+  // Nodes re-classified in the last Update (a measure of the local work).
+  PetscInt LastReclassified() const { return reclassified_; }
+  const LatticeBox &Box() const { return box_; }
+
+ private:
+  struct Placed {  // a triangle, or its periodic image, near the region
+    std::array<Vec3, 3> p;
+    Vec3 shift;
+    PetscInt tri, body;
+  };
+  static constexpr int32_t kFluid = -1, kUnknown = -2;
+
+  PetscErrorCode Place(const TriangleSurface &s, bool whole_bodies);
+  void Bin();
+  PetscErrorCode ClassifyByColumns();
+  PetscErrorCode ReclassifyNear();
+  PetscErrorCode FindLinks();
+  PetscErrorCode FindFlipped(const std::vector<int32_t> &old_state);
+  bool ClosestOnBody(PetscInt r, PetscInt body, FlippedNode *out) const;
+
+  PetscInt Linear(PetscInt rx, PetscInt ry, PetscInt rz) const { return (rz * dim_[1] + ry) * dim_[0] + rx; }
+  Vec3 Position(PetscInt rx, PetscInt ry, PetscInt rz) const {
+    return {origin_[0] + rx + 0.5, origin_[1] + ry + 0.5, origin_[2] + rz + 0.5};
+  }
+  Index3 Global(PetscInt rx, PetscInt ry, PetscInt rz) const;
+  bool Owned(PetscInt rx, PetscInt ry, PetscInt rz) const;
+  // Triangles binned in the voxels of the given region nodes, each once (uses stamp_).
+  void Gather(const PetscInt *nodes, int count, std::vector<PetscInt> *placed) const;
+
+  LatticeBox box_;
+  PetscInt halo_ = 0;
+  Index3 origin_{0, 0, 0};  // global index of region node 0
+  Index3 dim_{0, 0, 0};
+  std::vector<int32_t> state_;       // body id, kFluid or kUnknown per region node
+  std::vector<uint8_t> near_;        // bit 0: within reach of a moved triangle; bit 1: may own a link
+  std::vector<PetscInt> near_list_;  // region nodes with near_ != 0
+  std::vector<Placed> placed_;
+  std::vector<PetscInt> bin_start_, bin_items_;  // CSR: placed triangles per voxel
+  mutable std::vector<PetscInt> stamp_;
+  mutable PetscInt stamp_value_ = 0;
+  std::vector<CutLink> links_;
+  std::vector<FlippedNode> covered_, uncovered_;
+  PetscInt reclassified_ = 0;
+  bool built_ = false;
+};
+
+// Watertight crossing of the segment o + t d (t in [0, 1]) with triangle p, as t and barycentric
+// weights. Exposed for tests. Returns false when the segment's line misses the triangle or lies in
+// its plane; t may lie outside [0, 1] (the caller filters).
+bool CrossLine(const Vec3 &o, const int d[3], const std::array<Vec3, 3> &p, double *t, Vec3 *w);
+
+}  // namespace lbfe::coupling

@@ -1,0 +1,323 @@
+// The surface on the lattice: watertight crossings, inside test, cut links, periodic images, touching
+// bodies, and the local update of a moving surface (cover/uncover), against independent references
+// (winding numbers, brute force over all triangles, a fresh build at the new position).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "coupling/surface_lattice.h"
+#include "coupling/synthetic_surfaces.h"
+
+namespace {
+
+using lbfe::coupling::CrossLine;
+using lbfe::coupling::CutLink;
+using lbfe::coupling::Index3;
+using lbfe::coupling::kQ;
+using lbfe::coupling::kVelocity;
+using lbfe::coupling::LatticeBox;
+using lbfe::coupling::SurfaceLattice;
+using lbfe::coupling::TriangleSurface;
+using lbfe::coupling::Vec3;
+
+LatticeBox WholeBox(PetscInt n, bool periodic) {
+  LatticeBox b;
+  b.n = {n, n, n};
+  b.periodic = {periodic, periodic, periodic};
+  b.lo = {0, 0, 0};
+  b.hi = {n, n, n};
+  return b;
+}
+
+// Generalised winding number (sum of signed solid angles / 4 pi, Van Oosterom & Strackee 1983):
+// an inside test that shares nothing with the crossing predicate.
+double Winding(const TriangleSurface &s, const Vec3 &p, PetscInt body) {
+  double sum = 0;
+  for (size_t t = 0; t < s.tri.size(); ++t) {
+    if (s.body[t] != body) continue;
+    Vec3 a, b, c;
+    for (int k = 0; k < 3; ++k) {
+      a[k] = s.x[s.tri[t][0]][k] - p[k];
+      b[k] = s.x[s.tri[t][1]][k] - p[k];
+      c[k] = s.x[s.tri[t][2]][k] - p[k];
+    }
+    auto norm = [](const Vec3 &v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); };
+    auto dot = [](const Vec3 &u, const Vec3 &v) { return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]; };
+    const Vec3 bc{b[1] * c[2] - b[2] * c[1], b[2] * c[0] - b[0] * c[2], b[0] * c[1] - b[1] * c[0]};
+    const double la = norm(a), lb = norm(b), lc = norm(c);
+    sum += 2 * std::atan2(dot(a, bc), la * lb * lc + dot(a, b) * lc + dot(a, c) * lb + dot(b, c) * la);
+  }
+  return sum / (4 * M_PI);
+}
+
+// Smallest crossing parameter of the link with any triangle of `body` and its images (brute force).
+double BruteForceQ(const TriangleSurface &s, const LatticeBox &box, const CutLink &l) {
+  double best = 1e300;
+  const Vec3 o{l.node[0] + 0.5, l.node[1] + 0.5, l.node[2] + 0.5};
+  for (size_t t = 0; t < s.tri.size(); ++t) {
+    if (s.body[t] != l.body) continue;
+    for (int mz = -1; mz <= 1; ++mz)
+      for (int my = -1; my <= 1; ++my)
+        for (int mx = -1; mx <= 1; ++mx) {
+          const int m[3] = {mx, my, mz};
+          bool skip = false;
+          for (int a = 0; a < 3; ++a) skip |= !box.periodic[a] && m[a] != 0;
+          if (skip) continue;
+          std::array<Vec3, 3> p;
+          for (int k = 0; k < 3; ++k)
+            for (int a = 0; a < 3; ++a) p[k][a] = s.x[s.tri[t][k]][a] + m[a] * box.n[a];
+          double tc;
+          Vec3 w;
+          if (CrossLine(o, kVelocity[l.dir], p, &tc, &w) && tc >= -1e-9 && tc <= 1 + 1e-9) best = std::min(best, tc);
+        }
+  }
+  return best;
+}
+
+TEST(CouplingCrossing, LinesThroughSharedVerticesAndEdgesCrossABoxExactlyTwice) {
+  // Box faces gridded at every lattice coordinate offset by 1/2: axis and diagonal lines through
+  // nodes pass exactly through mesh vertices and edges, the case a naive test counts 0 or 2 times.
+  TriangleSurface s;
+  lbfe::coupling::AppendBox({0.5, 0.5, 0.5}, {6.5, 6.5, 6.5}, 6, 0, &s);
+  int lines = 0, bad = 0;
+  for (int i = 1; i < kQ; ++i) {
+    for (int y = 1; y <= 5; ++y)
+      for (int z = 1; z <= 5; ++z) {
+        // Start outside the box on the -c_i side, through an interior grid point of a face.
+        const Vec3 mid{3.5, 0.5 + y, 0.5 + z};
+        const Vec3 o{mid[0] - 10 * kVelocity[i][0], mid[1] - 10 * kVelocity[i][1], mid[2] - 10 * kVelocity[i][2]};
+        int hits = 0;
+        for (size_t t = 0; t < s.tri.size(); ++t) {
+          const std::array<Vec3, 3> p{s.x[s.tri[t][0]], s.x[s.tri[t][1]], s.x[s.tri[t][2]]};
+          double tc;
+          Vec3 w;
+          if (CrossLine(o, kVelocity[i], p, &tc, &w)) {
+            ++hits;
+            EXPECT_NEAR(w[0] + w[1] + w[2], 1.0, 1e-14);
+            for (int k = 0; k < 3; ++k) EXPECT_GE(w[k], -1e-14);
+          }
+        }
+        ++lines;
+        bad += hits != 2;
+      }
+  }
+  EXPECT_EQ(bad, 0) << "of " << lines << " lines";
+}
+
+TEST(CouplingCrossing, ResultDoesNotDependOnTriangleOrientation) {
+  const std::array<Vec3, 3> p{Vec3{0.2, 0.1, 0.3}, Vec3{1.9, 0.4, 0.6}, Vec3{0.7, 1.8, 0.4}};
+  const std::array<Vec3, 3> r{p[0], p[2], p[1]};
+  const int d[3] = {0, 0, 1};
+  double t1, t2;
+  Vec3 w1, w2;
+  ASSERT_TRUE(CrossLine({0.8, 0.7, -1.0}, d, p, &t1, &w1));
+  ASSERT_TRUE(CrossLine({0.8, 0.7, -1.0}, d, r, &t2, &w2));
+  EXPECT_DOUBLE_EQ(t1, t2);
+  EXPECT_DOUBLE_EQ(w1[1], w2[2]);
+  // The crossing point is on the triangle's plane and on the line.
+  const Vec3 x{w1[0] * p[0][0] + w1[1] * p[1][0] + w1[2] * p[2][0], w1[0] * p[0][1] + w1[1] * p[1][1] + w1[2] * p[2][1],
+               w1[0] * p[0][2] + w1[1] * p[1][2] + w1[2] * p[2][2]};
+  EXPECT_NEAR(x[0], 0.8, 1e-14);
+  EXPECT_NEAR(x[1], 0.7, 1e-14);
+  EXPECT_NEAR(x[2], -1.0 + t1, 1e-14);
+}
+
+// Every owned node of the lattice against the winding number, and every cut link against brute force.
+void CheckAgainstReferences(const TriangleSurface &s, const LatticeBox &box, const SurfaceLattice &sl,
+                            PetscInt nbodies) {
+  int wrong = 0, solid = 0;
+  for (PetscInt k = box.lo[2]; k < box.hi[2]; ++k)
+    for (PetscInt j = box.lo[1]; j < box.hi[1]; ++j)
+      for (PetscInt i = box.lo[0]; i < box.hi[0]; ++i) {
+        PetscInt expect = -1;
+        for (PetscInt b = nbodies - 1; b >= 0; --b)
+          for (int mz = -1; mz <= 1; ++mz)
+            for (int my = -1; my <= 1; ++my)
+              for (int mx = -1; mx <= 1; ++mx) {
+                const int m[3] = {mx, my, mz};
+                bool skip = false;
+                for (int a = 0; a < 3; ++a) skip |= !box.periodic[a] && m[a] != 0;
+                if (skip) continue;
+                const Vec3 p{i + 0.5 - m[0] * box.n[0], j + 0.5 - m[1] * box.n[1], k + 0.5 - m[2] * box.n[2]};
+                if (std::fabs(Winding(s, p, b)) > 0.5) expect = b;
+              }
+        const PetscInt got = sl.BodyAt({i, j, k});
+        wrong += got != expect;
+        solid += got >= 0;
+      }
+  EXPECT_EQ(wrong, 0);
+  EXPECT_GT(solid, 0);
+  std::set<std::pair<std::array<PetscInt, 3>, int>> seen;
+  int expected_links = 0;
+  for (PetscInt k = box.lo[2]; k < box.hi[2]; ++k)
+    for (PetscInt j = box.lo[1]; j < box.hi[1]; ++j)
+      for (PetscInt i = box.lo[0]; i < box.hi[0]; ++i) {
+        if (sl.BodyAt({i, j, k}) != -1) continue;
+        for (int d = 1; d < kQ; ++d) {
+          Index3 nb{i + kVelocity[d][0], j + kVelocity[d][1], k + kVelocity[d][2]};
+          bool wall = false;
+          for (int a = 0; a < 3; ++a) {
+            if (box.periodic[a]) nb[a] = (nb[a] + box.n[a]) % box.n[a];
+            else wall |= nb[a] < 0 || nb[a] >= box.n[a];
+          }
+          expected_links += !wall && sl.BodyAt(nb) >= 0;
+        }
+      }
+  EXPECT_EQ(static_cast<int>(sl.Links().size()), expected_links);
+  for (const CutLink &l : sl.Links()) {
+    EXPECT_TRUE(seen.insert({l.node, l.dir}).second) << "link listed twice";
+    EXPECT_GT(l.q, 0.0);
+    EXPECT_LE(l.q, 1.0);
+    EXPECT_NEAR(l.w[0] + l.w[1] + l.w[2], 1.0, 1e-13);
+    EXPECT_NEAR(l.q, BruteForceQ(s, box, l), 1e-12);
+    // The crossing point lies on the link (modulo the period).
+    for (int a = 0; a < 3; ++a) {
+      double d = l.node[a] + 0.5 + l.q * kVelocity[l.dir][a] - l.point[a];
+      if (box.periodic[a]) d -= box.n[a] * std::round(d / box.n[a]);
+      EXPECT_NEAR(d, 0.0, 1e-9);
+    }
+  }
+}
+
+TEST(CouplingSurfaceLattice, SphereThroughNodeLinesMatchesWindingNumberAndBruteForce) {
+  // Centred on a node: vertices of the icosphere lie on lattice lines through nodes.
+  TriangleSurface s;
+  lbfe::coupling::AppendIcosphere({8.5, 8.5, 8.5}, 5.3, 3, 0, &s);
+  const LatticeBox box = WholeBox(17, false);
+  SurfaceLattice sl;
+  ASSERT_EQ(sl.Setup(box), 0);
+  ASSERT_EQ(sl.Build(s), 0);
+  CheckAgainstReferences(s, box, sl, 1);
+  // Volume: solid nodes approximate the sphere's volume (polyhedron slightly smaller).
+  const double v = 4.0 / 3.0 * M_PI * std::pow(5.3, 3);
+  EXPECT_NEAR(sl.OwnedSolidCount() / v, 1.0, 0.05);
+}
+
+TEST(CouplingSurfaceLattice, PeriodicImagesGiveTheSameLinksAsTheShiftedSphere) {
+  const PetscInt n = 16;
+  const LatticeBox box = WholeBox(n, true);
+  TriangleSurface a, b;
+  lbfe::coupling::AppendIcosphere({1.3, 15.7, 2.1}, 4.6, 3, 0, &a);  // crosses all three faces
+  lbfe::coupling::AppendIcosphere({9.3, 7.7, 10.1}, 4.6, 3, 0, &b);  // the same, shifted by 8 nodes
+  SurfaceLattice la, lb;
+  ASSERT_EQ(la.Setup(box), 0);
+  ASSERT_EQ(lb.Setup(box), 0);
+  ASSERT_EQ(la.Build(a), 0);
+  ASSERT_EQ(lb.Build(b), 0);
+  CheckAgainstReferences(a, box, la, 1);
+  EXPECT_EQ(la.OwnedSolidCount(), lb.OwnedSolidCount());
+  ASSERT_EQ(la.Links().size(), lb.Links().size());
+  std::map<std::pair<std::array<PetscInt, 3>, int>, double> qb;
+  for (const CutLink &l : lb.Links()) qb[{l.node, l.dir}] = l.q;
+  int matched = 0;
+  for (const CutLink &l : la.Links()) {
+    const std::array<PetscInt, 3> shifted{(l.node[0] + 8) % n, (l.node[1] + 8) % n, (l.node[2] + 8) % n};
+    auto it = qb.find({shifted, l.dir});
+    ASSERT_NE(it, qb.end());
+    EXPECT_NEAR(l.q, it->second, 1e-12);
+    ++matched;
+  }
+  EXPECT_EQ(matched, static_cast<int>(lb.Links().size()));
+}
+
+TEST(CouplingSurfaceLattice, TouchingAndOverlappingBodiesKeepTheirOwnParity) {
+  // Two spheres overlapping by 0.4 lu, and a box touching the second: a single parity over all
+  // triangles would call the overlap fluid.
+  TriangleSurface s;
+  lbfe::coupling::AppendIcosphere({6.2, 9.1, 9.3}, 4.2, 3, 0, &s);
+  lbfe::coupling::AppendIcosphere({14.2, 9.1, 9.3}, 4.2, 3, 1, &s);
+  lbfe::coupling::AppendBox({18.4, 5.25, 5.25}, {22.3, 13.7, 13.1}, 4, 2, &s);
+  LatticeBox box;
+  box.n = {24, 18, 18};
+  box.lo = {0, 0, 0};
+  box.hi = box.n;
+  SurfaceLattice sl;
+  ASSERT_EQ(sl.Setup(box), 0);
+  ASSERT_EQ(sl.Build(s), 0);
+  CheckAgainstReferences(s, box, sl, 3);
+  for (const CutLink &l : sl.Links()) {
+    const Index3 nb{l.node[0] + kVelocity[l.dir][0], l.node[1] + kVelocity[l.dir][1], l.node[2] + kVelocity[l.dir][2]};
+    EXPECT_EQ(sl.BodyAt(nb), l.body);
+    EXPECT_EQ(s.body[l.tri], l.body);
+  }
+}
+
+TEST(CouplingSurfaceLattice, OpenSurfaceIsReportedNotSilentlyMisflagged) {
+  TriangleSurface s;
+  lbfe::coupling::AppendIcosphere({8.2, 8.3, 8.1}, 4.4, 1, 0, &s);
+  s.tri.erase(s.tri.begin() + 17);  // a hole
+  s.body.pop_back();
+  SurfaceLattice sl;
+  ASSERT_EQ(sl.Setup(WholeBox(17, false)), 0);
+  PetscPushErrorHandler(PetscReturnErrorHandler, nullptr);
+  const PetscErrorCode ierr = sl.Build(s);
+  PetscPopErrorHandler();
+  // Columns through the hole see one crossing: the solid runs on to the region's edge, and a link
+  // into it finds no triangle, which must stop the run rather than give a wrong q.
+  EXPECT_EQ(ierr, PETSC_ERR_ARG_WRONG);
+}
+
+TEST(CouplingSurfaceLattice, MovingSphereUpdatesLocallyAndFlipsExactlyTheSweptNodes) {
+  // A sphere moved by one lattice spacing in 8 steps (0.125 per step, with a sideways drift): after
+  // every local Update the node states equal a fresh Build at the new position, and the covered and
+  // uncovered nodes are exactly the difference between consecutive states.
+  const LatticeBox box = WholeBox(24, true);
+  TriangleSurface s;
+  lbfe::coupling::AppendIcosphere({11.3, 11.9, 12.2}, 5.1, 3, 0, &s);
+  SurfaceLattice moving;
+  ASSERT_EQ(moving.Setup(box), 0);
+  ASSERT_EQ(moving.Build(s), 0);
+  const PetscInt total = 24 * 24 * 24;
+  int covered = 0, uncovered = 0;
+  for (int step = 1; step <= 8; ++step) {
+    std::vector<PetscInt> before(total);
+    for (PetscInt k = 0; k < 24; ++k)
+      for (PetscInt j = 0; j < 24; ++j)
+        for (PetscInt i = 0; i < 24; ++i) before[(k * 24 + j) * 24 + i] = moving.BodyAt({i, j, k});
+    for (auto &x : s.x) {
+      x[0] += 0.125;
+      x[1] += 0.03;
+    }
+    ASSERT_EQ(moving.Update(s), 0);
+    EXPECT_LT(moving.LastReclassified(), total / 4) << "the update visited most of the lattice";
+    SurfaceLattice fresh;
+    ASSERT_EQ(fresh.Setup(box), 0);
+    ASSERT_EQ(fresh.Build(s), 0);
+    std::set<std::array<PetscInt, 3>> expect_cov, expect_unc, got_cov, got_unc;
+    int differ = 0;
+    for (PetscInt k = 0; k < 24; ++k)
+      for (PetscInt j = 0; j < 24; ++j)
+        for (PetscInt i = 0; i < 24; ++i) {
+          const PetscInt now = fresh.BodyAt({i, j, k}), was = before[(k * 24 + j) * 24 + i];
+          differ += moving.BodyAt({i, j, k}) != now;
+          if (was < 0 && now >= 0) expect_cov.insert({i, j, k});
+          if (was >= 0 && now < 0) expect_unc.insert({i, j, k});
+        }
+    EXPECT_EQ(differ, 0) << "step " << step;
+    for (const auto &f : moving.Covered()) got_cov.insert(f.node);
+    for (const auto &f : moving.Uncovered()) got_unc.insert(f.node);
+    EXPECT_EQ(got_cov, expect_cov) << "step " << step;
+    EXPECT_EQ(got_unc, expect_unc) << "step " << step;
+    EXPECT_EQ(moving.Links().size(), fresh.Links().size());
+    covered += static_cast<int>(got_cov.size());
+    uncovered += static_cast<int>(got_unc.size());
+    // The closest surface point of a flipped node is within reach of the surface's motion.
+    for (const auto &f : moving.Covered()) {
+      double d2 = 0;
+      for (int a = 0; a < 3; ++a) {
+        double d = f.node[a] + 0.5 - f.point[a];
+        d -= 24 * std::round(d / 24);
+        d2 += d * d;
+      }
+      EXPECT_LT(std::sqrt(d2), 0.6);
+    }
+  }
+  // Moving one spacing sweeps about one cross-section pi r^2 of nodes on each side.
+  const double area = M_PI * 5.1 * 5.1;
+  EXPECT_NEAR(covered / area, 1.0, 0.15);
+  EXPECT_NEAR(uncovered / area, 1.0, 0.15);
+}
+
+}  // namespace
