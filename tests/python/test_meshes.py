@@ -1,0 +1,187 @@
+"""lbfe.meshes: the physical-group contract, element size, volumes, stack positions, errors."""
+
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from lbfe import geometry, meshes
+
+gmsh = pytest.importorskip("gmsh")
+PYTHONPATH = os.path.join(os.path.dirname(__file__), "..", "..", "python")
+
+
+def run_meshes(*args):
+    env = dict(os.environ, PYTHONPATH=PYTHONPATH)
+    return subprocess.run([sys.executable, "-m", "lbfe.meshes", *map(str, args)], env=env,
+                          capture_output=True, text=True, timeout=120)
+
+
+def read_mesh(path):
+    """{(dim, tag): name}, node coordinates by tag, and per physical group its element node lists."""
+    gmsh.initialize(readConfigFiles=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.open(str(path))
+        names = {(d, t): gmsh.model.getPhysicalName(d, t) for d, t in gmsh.model.getPhysicalGroups()}
+        tags, coords, _ = gmsh.model.mesh.getNodes()
+        xyz = dict(zip(tags.tolist(), coords.reshape(-1, 3)))
+        groups = {}
+        for dim, tag in names:
+            elems = []
+            for entity in gmsh.model.getEntitiesForPhysicalGroup(dim, tag):
+                types, etags, enodes = gmsh.model.mesh.getElements(dim, entity)
+                for ty, et, en in zip(types, etags, enodes):
+                    npe = gmsh.model.mesh.getElementProperties(ty)[3]
+                    elems.extend(zip(et.tolist(), en.reshape(-1, npe).tolist()))
+            groups[(dim, tag)] = elems
+        return names, xyz, groups
+    finally:
+        gmsh.finalize()
+
+
+def check_contract(path):
+    """Every tet in exactly one 3-D group, every boundary face in exactly one 2-D group, nothing else."""
+    names, xyz, groups = read_mesh(path)
+    tets = [e for (dim, _), es in groups.items() if dim == 3 for e in es]
+    tet_ids = [t for t, _ in tets]
+    assert len(tet_ids) == len(set(tet_ids)), "a tet is in two 3-D groups"
+    assert all(len(n) == 4 for _, n in tets)
+    count = {}
+    for _, n in tets:
+        for face in ((n[0], n[1], n[2]), (n[0], n[1], n[3]), (n[0], n[2], n[3]), (n[1], n[2], n[3])):
+            key = tuple(sorted(face))
+            count[key] = count.get(key, 0) + 1
+    boundary = {f for f, c in count.items() if c == 1}
+    tris = [tuple(sorted(n)) for (dim, _), es in groups.items() if dim == 2 for _, n in es]
+    assert len(tris) == len(set(tris)), "a boundary triangle is in two 2-D groups"
+    assert set(tris) == boundary, (f"{len(boundary - set(tris))} boundary faces in no group, "
+                                   f"{len(set(tris) - boundary)} group triangles not on the boundary")
+    return names, xyz, groups
+
+
+def tet_volume(xyz, n):
+    a, b, c, d = (xyz[i] for i in n)
+    return abs(np.dot(b - a, np.cross(c - a, d - a))) / 6.0
+
+
+def mean_edge(xyz, elems):
+    edges = {tuple(sorted((n[i], n[j]))) for _, n in elems for i in range(4) for j in range(i + 1, 4)}
+    return float(np.mean([np.linalg.norm(xyz[a] - xyz[b]) for a, b in edges]))
+
+
+def polygon_deficit(n_across):
+    """Relative area lost by a circle meshed with chords of length h = d/N: 1 - sin(t)/t, t = 2/N."""
+    t = 2.0 / n_across
+    return 1.0 - math.sin(t) / t
+
+
+def test_cantilever_groups_volume_and_size(tmp_path):
+    out = tmp_path / "c.msh"
+    r = run_meshes("cantilever", "--d", 1, "--length", 10, "--elements-across", 4, "-o", out)
+    assert r.returncode == 0, r.stderr
+    names, xyz, groups = check_contract(out)
+    assert names == {(3, 1): "body_0", (2, 1001): "lateral_0", (2, 101): "clamp", (2, 102): "tip"}
+    for tag, x in ((101, 0.0), (102, 10.0)):
+        nodes = {i for _, n in groups[(2, tag)] for i in n}
+        assert all(abs(xyz[i][0] - x) < 1e-9 for i in nodes)
+    volume = sum(tet_volume(xyz, n) for _, n in groups[(3, 1)])
+    exact = math.pi / 4 * 10
+    assert volume < exact and (exact - volume) / exact < 1.5 * polygon_deficit(4), volume
+    assert 0.75 * 0.25 < mean_edge(xyz, groups[(3, 1)]) < 1.25 * 0.25
+
+
+def test_tilted_fibre_in_msh22_with_lfea_size(tmp_path):
+    out = tmp_path / "f.msh"
+    r = run_meshes("fibre", "--d", 2, "--length", 6, "--start", 1, 2, 3, "--axis", 0, 1, 1,
+                   "--lfea", 2, "--dx", 0.25, "--format", "2.2", "-o", out)
+    assert r.returncode == 0, r.stderr
+    with open(out) as f:
+        assert f.readline().strip() == "$MeshFormat" and f.readline().split()[0] == "2.2"
+    names, xyz, groups = check_contract(out)
+    assert names == {(3, 1): "body_0", (2, 1001): "lateral_0", (2, 2001): "end_a_0", (2, 3001): "end_b_0"}
+    axis = np.array([0, 1, 1]) / math.sqrt(2)
+    for tag, t in ((2001, 0.0), (3001, 6.0)):
+        nodes = {i for _, n in groups[(2, tag)] for i in n}
+        assert all(abs(np.dot(xyz[i] - np.array([1, 2, 3]), axis) - t) < 1e-7 for i in nodes)
+    volume = sum(tet_volume(xyz, n) for _, n in groups[(3, 1)])
+    exact = math.pi * 6
+    assert abs(volume - exact) / exact < 1.5 * polygon_deficit(4)  # h = 0.5 = d/4
+    assert 0.75 * 0.5 < mean_edge(xyz, groups[(3, 1)]) < 1.25 * 0.5
+
+
+def test_cube_faces(tmp_path):
+    out = tmp_path / "cube.msh"
+    r = run_meshes("cube", "--side", 2, "--elements-across", 4, "-o", out)
+    assert r.returncode == 0, r.stderr
+    names, xyz, groups = check_contract(out)
+    assert names[(3, 1)] == "body_0"
+    for name, tag in meshes.CUBE_FACE_TAGS.items():
+        assert names[(2, tag)] == name
+        axis, value = "xyz".index(name[5]), 2.0 * int(name[6])
+        nodes = {i for _, n in groups[(2, tag)] for i in n}
+        assert nodes and all(abs(xyz[i][axis] - value) < 1e-9 for i in nodes)
+    assert sum(tet_volume(xyz, n) for _, n in groups[(3, 1)]) == pytest.approx(8.0, rel=1e-12)
+
+
+def test_sphere_volume(tmp_path):
+    out = tmp_path / "s.msh"
+    r = run_meshes("sphere", "--diameter", 2, "--centre", 1, 1, 1, "--elements-across", 6, "-o", out)
+    assert r.returncode == 0, r.stderr
+    names, xyz, groups = check_contract(out)
+    assert names == {(3, 1): "body_0", (2, 1001): "lateral_0"}
+    volume = sum(tet_volume(xyz, n) for _, n in groups[(3, 1)])
+    exact = 4 / 3 * math.pi
+    assert (exact - volume) / exact < 3 * polygon_deficit(6)  # curved in two directions
+
+
+def test_stack_positions_match_geometry(tmp_path):
+    out = tmp_path / "st.msh"
+    args = dict(d=1.0, s=1.5, layers=4, arrangement="staggered", fibres_per_layer=2)
+    r = run_meshes("stack", "--d", 1, "--s", 1.5, "--layers", 4, "--arrangement", "staggered",
+                   "--fibres-per-layer", 2, "--length", 2.5, "--elements-across", 3, "-o", out)
+    assert r.returncode == 0, r.stderr
+    names, xyz, groups = check_contract(out)
+    axes = geometry.stack_fibre_axes(args["d"], args["s"], args["layers"], args["arrangement"],
+                                     args["fibres_per_layer"])
+    assert len(axes) == 8
+    for k, f in enumerate(axes):
+        assert names[(3, 1 + k)] == f"body_{k}"
+        assert {names[(2, 1001 + k)], names[(2, 2001 + k)], names[(2, 3001 + k)]} == \
+            {f"lateral_{k}", f"end_a_{k}", f"end_b_{k}"}
+        nodes = np.array([xyz[i] for _, n in groups[(3, 1 + k)] for i in n])
+        lo, hi = nodes.min(axis=0), nodes.max(axis=0)
+        along = f.direction
+        assert lo[along] == pytest.approx(f.centre[along] - 1.25, abs=1e-7)
+        assert hi[along] == pytest.approx(f.centre[along] + 1.25, abs=1e-7)
+        for a in (1 - along, 2):  # cross-section centred on the geometry.py axis
+            assert 0.5 * (lo[a] + hi[a]) == pytest.approx(f.centre[a], abs=0.02)
+            assert hi[a] - lo[a] == pytest.approx(1.0, abs=0.02)
+
+
+def test_deterministic(tmp_path):
+    a, b = tmp_path / "a.msh", tmp_path / "b.msh"
+    for out in (a, b):
+        assert run_meshes("cantilever", "--elements-across", 3, "-o", out).returncode == 0
+    assert a.read_bytes() == b.read_bytes()
+
+
+@pytest.mark.parametrize("args, message", [
+    (["stack", "--d", 2, "--s", 1, "--layers", 2, "--arrangement", "inline", "--elements-across", 4],
+     "need s >= d"),
+    (["cantilever", "--elements-across", 0], "must be >= 1"),
+    (["fibre", "--d", 1, "--length", -1, "--elements-across", 4], "--length = -1.0 must be positive"),
+    (["fibre", "--d", 1, "--length", 3, "--axis", 0, 0, 0, "--elements-across", 4], "zero length"),
+    (["sphere", "--diameter", 1], "element size missing"),
+    (["sphere", "--diameter", 1, "--lfea", 2, "--dx", 1], "exceeds the body size"),
+    (["cube", "--elements-across", 4, "--lfea", 2, "--dx", 0.1], "not both"),
+])
+def test_bad_arguments_fail_clearly(tmp_path, args, message):
+    out = tmp_path / "x.msh"
+    r = run_meshes(*args, "-o", out)
+    assert r.returncode != 0
+    assert message in r.stderr, r.stderr
+    assert not out.exists()
