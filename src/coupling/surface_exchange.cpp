@@ -1,0 +1,200 @@
+#include "coupling/surface_exchange.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numeric>
+
+namespace lbfe::coupling {
+
+namespace {
+constexpr int kTriangleDoubles = 4 + 18;  // 3 vertex ids, body, then x and v of each vertex
+constexpr int kForceDoubles = 4;          // vertex id, force
+
+PetscErrorCode AllToAll(MPI_Comm comm, const std::vector<std::vector<double>> &send, std::vector<double> *recv,
+                        std::vector<int> *recv_counts) {
+  PetscMPIInt size;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  std::vector<int> sc(size), rc(size), sd(size, 0), rd(size, 0);
+  for (int r = 0; r < size; ++r) sc[r] = static_cast<int>(send[r].size());
+  PetscCallMPI(MPI_Alltoall(sc.data(), 1, MPI_INT, rc.data(), 1, MPI_INT, comm));
+  for (int r = 1; r < size; ++r) {
+    sd[r] = sd[r - 1] + sc[r - 1];
+    rd[r] = rd[r - 1] + rc[r - 1];
+  }
+  std::vector<double> flat(static_cast<size_t>(sd[size - 1]) + sc[size - 1]);
+  for (int r = 0; r < size; ++r) std::copy(send[r].begin(), send[r].end(), flat.begin() + sd[r]);
+  recv->resize(static_cast<size_t>(rd[size - 1]) + rc[size - 1]);
+  PetscCallMPI(MPI_Alltoallv(flat.data(), sc.data(), sd.data(), MPI_DOUBLE, recv->data(), rc.data(), rd.data(),
+                             MPI_DOUBLE, comm));
+  *recv_counts = rc;
+  PetscFunctionReturn(0);
+}
+}  // namespace
+
+PetscInt SourceSurface::Find(PetscInt gid) const {
+  auto it = std::lower_bound(vertex.begin(), vertex.end(), gid);
+  return (it != vertex.end() && *it == gid) ? static_cast<PetscInt>(it - vertex.begin()) : -1;
+}
+
+PetscErrorCode SurfaceExchange::Setup(MPI_Comm comm, const LatticeBox &box, PetscInt halo) {
+  PetscFunctionBeginUser;
+  comm_ = comm;
+  box_ = box;
+  PetscCallMPI(MPI_Comm_size(comm, &size_));
+  PetscCallMPI(MPI_Comm_rank(comm, &rank_));
+  // The coordinates SurfaceLattice::Place looks at: region nodes lo - halo .. hi + halo, plus one.
+  double mine[6];
+  for (int a = 0; a < 3; ++a) {
+    mine[a] = static_cast<double>(box.lo[a] - halo) - 1.0;
+    mine[3 + a] = static_cast<double>(box.hi[a] + halo) + 1.0;
+  }
+  regions_.resize(6 * static_cast<size_t>(size_));
+  PetscCallMPI(MPI_Allgather(mine, 6, MPI_DOUBLE, regions_.data(), 6, MPI_DOUBLE, comm));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SurfaceExchange::Route(const SourceSurface &mine, bool whole_bodies, TriangleSurface *local) {
+  PetscFunctionBeginUser;
+  PetscCheck(!regions_.empty(), PETSC_COMM_SELF, PETSC_ERR_ORDER, "SurfaceExchange::Route called before Setup");
+  const size_t nt = mine.tri.size();
+  std::vector<std::array<PetscInt, 3>> idx(nt);
+  for (size_t t = 0; t < nt; ++t)
+    for (int k = 0; k < 3; ++k) {
+      idx[t][k] = mine.Find(mine.tri[t][k]);
+      PetscCheck(idx[t][k] >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
+                 "SourceSurface: triangle %zu uses vertex %" PetscInt_FMT " that is not in its vertex list", t,
+                 mine.tri[t][k]);
+    }
+  // Bounding boxes: of each triangle, or of each triangle's whole body (global reduction).
+  std::vector<double> lo(3 * nt), hi(3 * nt);
+  for (size_t t = 0; t < nt; ++t)
+    for (int a = 0; a < 3; ++a) {
+      lo[3 * t + a] = std::min({mine.x[idx[t][0]][a], mine.x[idx[t][1]][a], mine.x[idx[t][2]][a]});
+      hi[3 * t + a] = std::max({mine.x[idx[t][0]][a], mine.x[idx[t][1]][a], mine.x[idx[t][2]][a]});
+    }
+  if (whole_bodies) {
+    PetscInt nb = 0, nb_local = 0;
+    for (PetscInt b : mine.body) nb_local = std::max(nb_local, b + 1);
+    PetscCallMPI(MPI_Allreduce(&nb_local, &nb, 1, MPIU_INT, MPI_MAX, comm_));
+    std::vector<double> blo(3 * nb, PETSC_MAX_REAL), bhi(3 * nb, PETSC_MIN_REAL);
+    for (size_t t = 0; t < nt; ++t)
+      for (int a = 0; a < 3; ++a) {
+        blo[3 * mine.body[t] + a] = std::min(blo[3 * mine.body[t] + a], lo[3 * t + a]);
+        bhi[3 * mine.body[t] + a] = std::max(bhi[3 * mine.body[t] + a], hi[3 * t + a]);
+      }
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, blo.data(), (int)blo.size(), MPI_DOUBLE, MPI_MIN, comm_));
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, bhi.data(), (int)bhi.size(), MPI_DOUBLE, MPI_MAX, comm_));
+    for (size_t t = 0; t < nt; ++t)
+      for (int a = 0; a < 3; ++a) {
+        lo[3 * t + a] = blo[3 * mine.body[t] + a];
+        hi[3 * t + a] = bhi[3 * mine.body[t] + a];
+      }
+  }
+  // Whether box [l, h] or one of its periodic images meets rank r's region.
+  auto reaches = [&](const double *l, const double *h, int r) {
+    for (int a = 0; a < 3; ++a) {
+      const double r0 = regions_[6 * r + a], r1 = regions_[6 * r + 3 + a];
+      if (box_.periodic[a]) {
+        const double L = static_cast<double>(box_.n[a]);
+        if (std::ceil((r0 - h[a]) / L) > std::floor((r1 - l[a]) / L)) return false;
+      } else if (h[a] < r0 || l[a] > r1) {
+        return false;
+      }
+    }
+    return true;
+  };
+  std::vector<std::vector<double>> send(size_);
+  for (size_t t = 0; t < nt; ++t)
+    for (int r = 0; r < size_; ++r) {
+      if (!reaches(&lo[3 * t], &hi[3 * t], r)) continue;
+      auto &buf = send[r];
+      for (int k = 0; k < 3; ++k) buf.push_back(static_cast<double>(mine.tri[t][k]));
+      buf.push_back(static_cast<double>(mine.body[t]));
+      for (int k = 0; k < 3; ++k)
+        for (int a = 0; a < 3; ++a) buf.push_back(mine.x[idx[t][k]][a]);
+      for (int k = 0; k < 3; ++k)
+        for (int a = 0; a < 3; ++a) buf.push_back(mine.v[idx[t][k]][a]);
+    }
+  std::vector<double> recv;
+  std::vector<int> counts;
+  PetscCall(AllToAll(comm_, send, &recv, &counts));
+
+  // Unpack: one local vertex per global id (the lowest sending rank is its return address), one
+  // triangle per distinct vertex triple (a triangle reaches a rank once per sender at most).
+  struct Incoming {
+    std::array<PetscInt, 3> g;
+    PetscInt body;
+    size_t offset;
+  };
+  std::vector<Incoming> tris;
+  std::map<PetscInt, std::pair<size_t, PetscMPIInt>> vertex;  // gid -> (offset of x in recv, source)
+  size_t off = 0;
+  for (int r = 0; r < size_; ++r) {
+    for (int c = 0; c < counts[r]; c += kTriangleDoubles, off += kTriangleDoubles) {
+      Incoming in;
+      for (int k = 0; k < 3; ++k) in.g[k] = static_cast<PetscInt>(recv[off + k]);
+      in.body = static_cast<PetscInt>(recv[off + 3]);
+      in.offset = off;
+      tris.push_back(in);
+      for (int k = 0; k < 3; ++k) vertex.emplace(in.g[k], std::make_pair(off + 4 + 3 * k, (PetscMPIInt)r));
+    }
+  }
+  std::sort(tris.begin(), tris.end(), [](const Incoming &a, const Incoming &b) { return a.g < b.g; });
+  tris.erase(std::unique(tris.begin(), tris.end(), [](const Incoming &a, const Incoming &b) { return a.g == b.g; }),
+             tris.end());
+  local->x.clear();
+  local->v.clear();
+  local->tri.clear();
+  local->body.clear();
+  local_gid_.clear();
+  local_source_.clear();
+  std::map<PetscInt, PetscInt> index;
+  for (const auto &[g, where] : vertex) {
+    index[g] = static_cast<PetscInt>(local_gid_.size());
+    local_gid_.push_back(g);
+    local_source_.push_back(where.second);
+    const size_t xo = where.first, vo = where.first + 9;
+    local->x.push_back({recv[xo], recv[xo + 1], recv[xo + 2]});
+    local->v.push_back({recv[vo], recv[vo + 1], recv[vo + 2]});
+  }
+  for (const Incoming &in : tris) {
+    local->tri.push_back({index[in.g[0]], index[in.g[1]], index[in.g[2]]});
+    local->body.push_back(in.body);
+  }
+  received_ = static_cast<PetscInt>(tris.size());
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SurfaceExchange::ReturnForces(const std::vector<Vec3> &force, std::vector<PetscInt> *ids,
+                                             std::vector<Vec3> *forces) {
+  PetscFunctionBeginUser;
+  PetscCheck(force.size() == local_gid_.size(), PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ,
+             "ReturnForces: %zu forces for %zu local vertices", force.size(), local_gid_.size());
+  std::vector<std::vector<double>> send(size_);
+  for (size_t j = 0; j < force.size(); ++j) {
+    if (force[j][0] == 0 && force[j][1] == 0 && force[j][2] == 0) continue;
+    auto &buf = send[local_source_[j]];
+    buf.push_back(static_cast<double>(local_gid_[j]));
+    buf.insert(buf.end(), force[j].begin(), force[j].end());
+  }
+  std::vector<double> recv;
+  std::vector<int> counts;
+  PetscCall(AllToAll(comm_, send, &recv, &counts));
+  // Summed in rank order, then by id: the same order whatever the partition of the senders.
+  std::map<PetscInt, Vec3> sum;
+  for (size_t o = 0; o < recv.size(); o += kForceDoubles) {
+    Vec3 &s = sum.try_emplace(static_cast<PetscInt>(recv[o]), Vec3{0, 0, 0}).first->second;
+    for (int a = 0; a < 3; ++a) s[a] += recv[o + 1 + a];
+  }
+  ids->clear();
+  forces->clear();
+  for (const auto &[g, f] : sum) {
+    ids->push_back(g);
+    forces->push_back(f);
+  }
+  PetscFunctionReturn(0);
+}
+
+}  // namespace lbfe::coupling

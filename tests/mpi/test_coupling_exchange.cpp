@@ -1,0 +1,209 @@
+// The parallel coupling on 2 ranks: triangles held by a scattered "FE" partition are routed to the
+// DMDA ranks whose region they reach; the cut links, node states and covered/uncovered nodes each
+// rank finds, and the vertex forces returned to the senders, are those of one rank holding
+// everything, while a moving surface deforms and translates.
+#include <gtest/gtest.h>
+#include <petscdmda.h>
+
+#include <cmath>
+#include <map>
+
+#include "coupling/surface_exchange.h"
+#include "coupling/surface_lattice.h"
+#include "coupling/synthetic_surfaces.h"
+#include "coupling/transfer.h"
+
+namespace {
+
+using namespace lbfe::coupling;
+
+struct Key {
+  Index3 node;
+  int dir;
+  bool operator<(const Key &o) const { return node != o.node ? node < o.node : dir < o.dir; }
+};
+
+// Vertex ids of a link's triangle (sorted) and its weights in that order.
+std::pair<std::array<PetscInt, 3>, Vec3> Canonical(const CutLink &l, const TriangleSurface &s,
+                                                  const std::vector<PetscInt> &gid) {
+  std::array<std::pair<PetscInt, double>, 3> v;
+  for (int k = 0; k < 3; ++k) v[k] = {gid[s.tri[l.tri][k]], l.w[k]};
+  std::sort(v.begin(), v.end());
+  return {{v[0].first, v[1].first, v[2].first}, {v[0].second, v[1].second, v[2].second}};
+}
+
+Vec3 LinkForce(const CutLink &l) {
+  const double a = 0.37 * l.node[0] + 0.11 * l.node[1] - 0.23 * l.node[2] + 0.5 * l.dir;
+  return {std::sin(a), std::cos(1.3 * a), std::sin(0.7 * a + 1)};
+}
+
+class CouplingParallel : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    MPI_Comm_rank(PETSC_COMM_WORLD, &rank_);
+    MPI_Comm_size(PETSC_COMM_WORLD, &size_);
+    DM da;
+    ASSERT_EQ(DMDACreate3d(PETSC_COMM_WORLD, DM_BOUNDARY_PERIODIC, DM_BOUNDARY_PERIODIC, DM_BOUNDARY_PERIODIC,
+                           DMDA_STENCIL_BOX, n_, n_, n_, PETSC_DECIDE, PETSC_DECIDE, PETSC_DECIDE, 1, 1, nullptr,
+                           nullptr, nullptr, &da),
+              0);
+    ASSERT_EQ(DMSetUp(da), 0);
+    PetscInt xs, ys, zs, xm, ym, zm;
+    DMDAGetCorners(da, &xs, &ys, &zs, &xm, &ym, &zm);
+    DMDestroy(&da);
+    box_.n = {n_, n_, n_};
+    box_.periodic = {true, true, true};
+    box_.lo = {xs, ys, zs};
+    box_.hi = {xs + xm, ys + ym, zs + zm};
+    whole_ = box_;
+    whole_.lo = {0, 0, 0};
+    whole_.hi = box_.n;
+    // Two bodies, one through the periodic boundary; vertex id = index in the global surface.
+    AppendIcosphere({4.3, 10.2, 38.6}, 4.7, 3, 0, &global_);
+    AppendIcosphere({20.1, 19.4, 19.8}, 8.2, 3, 1, &global_);  // across the rank boundary
+    for (size_t j = 0; j < global_.x.size(); ++j) gid_.push_back(static_cast<PetscInt>(j));
+  }
+
+  // The triangles this rank "holds" in an FE partition unrelated to the lattice's.
+  SourceSurface Mine() const {
+    SourceSurface m;
+    std::vector<bool> used(global_.x.size(), false);
+    for (size_t t = 0; t < global_.tri.size(); ++t) {
+      if (static_cast<PetscMPIInt>((t * 7) % size_) != rank_) continue;
+      m.tri.push_back(global_.tri[t]);
+      m.body.push_back(global_.body[t]);
+      for (PetscInt v : global_.tri[t]) used[v] = true;
+    }
+    for (size_t j = 0; j < used.size(); ++j)
+      if (used[j]) {
+        m.vertex.push_back(static_cast<PetscInt>(j));
+        m.x.push_back(global_.x[j]);
+        m.v.push_back(global_.v[j]);
+      }
+    return m;
+  }
+
+  void Move(int step) {
+    const Vec3 c{4.3, 10.2, 38.6};
+    for (size_t j = 0; j < global_.x.size(); ++j) {
+      Vec3 &x = global_.x[j];
+      if (j < global_.x.size() / 2) {  // body 0 (the first half of the vertices) breathes
+        const double s = 1.0 + 0.03 * std::sin(0.5 * step);
+        for (int a = 0; a < 3; ++a) x[a] = c[a] + (x[a] - c[a]) * s / (1.0 + 0.03 * std::sin(0.5 * (step - 1)));
+      } else {  // body 1 translates
+        x[0] += 0.21;
+        x[1] += 0.12;
+        x[2] -= 0.17;
+      }
+    }
+  }
+
+  void Compare(const SurfaceLattice &par, const TriangleSurface &local, const std::vector<PetscInt> &local_gid,
+               const SurfaceLattice &ser) {
+    std::map<Key, std::pair<std::pair<std::array<PetscInt, 3>, Vec3>, double>> ref;
+    for (const CutLink &l : ser.Links()) {
+      bool owned = true;
+      for (int a = 0; a < 3; ++a) owned &= l.node[a] >= box_.lo[a] && l.node[a] < box_.hi[a];
+      if (owned) ref[{l.node, l.dir}] = {Canonical(l, global_, gid_), l.q};
+    }
+    ASSERT_EQ(par.Links().size(), ref.size());
+    int differ = 0;
+    for (const CutLink &l : par.Links()) {
+      auto it = ref.find({l.node, l.dir});
+      ASSERT_NE(it, ref.end());
+      const auto c = Canonical(l, local, local_gid);
+      differ += c.first != it->second.first.first || l.q != it->second.second;
+      for (int k = 0; k < 3; ++k) EXPECT_NEAR(c.second[k], it->second.first.second[k], 1e-14);
+    }
+    EXPECT_EQ(differ, 0);
+    int state_differ = 0;
+    for (PetscInt k = box_.lo[2]; k < box_.hi[2]; ++k)
+      for (PetscInt j = box_.lo[1]; j < box_.hi[1]; ++j)
+        for (PetscInt i = box_.lo[0]; i < box_.hi[0]; ++i) state_differ += par.BodyAt({i, j, k}) != ser.BodyAt({i, j, k});
+    EXPECT_EQ(state_differ, 0);
+  }
+
+  PetscMPIInt rank_ = 0, size_ = 1;
+  const PetscInt n_ = 40;
+  LatticeBox box_, whole_;
+  TriangleSurface global_;
+  std::vector<PetscInt> gid_;
+};
+
+TEST_F(CouplingParallel, RoutedSurfaceGivesTheSameLinksFlagsAndForcesAsOneRank) {
+  ASSERT_EQ(size_, 2) << "registered with 2 ranks";
+  EXPECT_LT((box_.hi[0] - box_.lo[0]) * (box_.hi[1] - box_.lo[1]) * (box_.hi[2] - box_.lo[2]), n_ * n_ * n_);
+  SurfaceExchange ex;
+  ASSERT_EQ(ex.Setup(PETSC_COMM_WORLD, box_, 4), 0);
+  SurfaceLattice par, ser;
+  ASSERT_EQ(par.Setup(box_, 4), 0);
+  ASSERT_EQ(ser.Setup(whole_, 4), 0);
+  TriangleSurface local;
+  ASSERT_EQ(ex.Route(Mine(), true, &local), 0);
+  ASSERT_EQ(par.Build(local), 0);
+  ASSERT_EQ(ser.Build(global_), 0);
+  Compare(par, local, ex.LocalVertexIds(), ser);
+
+  for (int step = 1; step <= 6; ++step) {
+    Move(step);
+    ASSERT_EQ(ex.Route(Mine(), false, &local), 0);
+    EXPECT_LT(ex.ReceivedTriangles(), static_cast<PetscInt>(global_.tri.size())) << "a rank got the whole surface";
+    ASSERT_EQ(par.Update(local), 0);
+    ASSERT_EQ(ser.Update(global_), 0);
+    Compare(par, local, ex.LocalVertexIds(), ser);
+    // Covered and uncovered owned nodes are the serial ones on this rank's block.
+    auto owned_subset = [&](const std::vector<FlippedNode> &all) {
+      std::vector<Index3> out;
+      for (const auto &f : all) {
+        bool owned = true;
+        for (int a = 0; a < 3; ++a) owned &= f.node[a] >= box_.lo[a] && f.node[a] < box_.hi[a];
+        if (owned) out.push_back(f.node);
+      }
+      std::sort(out.begin(), out.end());
+      return out;
+    };
+    auto nodes = [](const std::vector<FlippedNode> &all) {
+      std::vector<Index3> out;
+      for (const auto &f : all) out.push_back(f.node);
+      std::sort(out.begin(), out.end());
+      return out;
+    };
+    EXPECT_EQ(nodes(par.Covered()), owned_subset(ser.Covered()));
+    EXPECT_EQ(nodes(par.Uncovered()), owned_subset(ser.Uncovered()));
+  }
+
+  // Forces: each rank spreads its links' forces onto its local vertices and returns them to the
+  // senders; summed over ranks they equal the serial spreading, with the same total force and torque.
+  std::vector<Vec3> f_local(par.Links().size()), f_serial(ser.Links().size());
+  for (size_t l = 0; l < f_local.size(); ++l) f_local[l] = LinkForce(par.Links()[l]);
+  for (size_t l = 0; l < f_serial.size(); ++l) f_serial[l] = LinkForce(ser.Links()[l]);
+  std::vector<Vec3> vf(local.x.size(), Vec3{0, 0, 0}), vs(global_.x.size(), Vec3{0, 0, 0});
+  SpreadLinkForces(local, par.Links(), f_local, &vf);
+  SpreadLinkForces(global_, ser.Links(), f_serial, &vs);
+  std::vector<PetscInt> ids;
+  std::vector<Vec3> back;
+  ASSERT_EQ(ex.ReturnForces(vf, &ids, &back), 0);
+  const SourceSurface mine = Mine();
+  std::vector<double> sum(3 * global_.x.size(), 0.0);
+  for (size_t i = 0; i < ids.size(); ++i) {
+    EXPECT_GE(mine.Find(ids[i]), 0) << "force returned to a rank that did not send vertex " << ids[i];
+    for (int a = 0; a < 3; ++a) sum[3 * ids[i] + a] += back[i][a];
+  }
+  MPI_Allreduce(MPI_IN_PLACE, sum.data(), (int)sum.size(), MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
+  double worst = 0, scale = 0;
+  for (size_t j = 0; j < global_.x.size(); ++j)
+    for (int a = 0; a < 3; ++a) {
+      worst = std::max(worst, std::fabs(sum[3 * j + a] - vs[j][a]));
+      scale = std::max(scale, std::fabs(vs[j][a]));
+    }
+  EXPECT_LT(worst, 1e-13 * scale);
+  ForceTorque t_par = VertexTotals(local, vf), t_ser = VertexTotals(global_, vs);
+  MPI_Allreduce(MPI_IN_PLACE, t_par.force.data(), 3, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
+  MPI_Allreduce(MPI_IN_PLACE, t_par.torque.data(), 3, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_NEAR(t_par.force[a], t_ser.force[a], 1e-12 * f_serial.size());
+    EXPECT_NEAR(t_par.torque[a], t_ser.torque[a], 1e-12 * f_serial.size() * n_);
+  }
+}
+
+}  // namespace
