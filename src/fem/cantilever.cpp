@@ -1,0 +1,75 @@
+#include "fem/cantilever.h"
+
+#include <cstdio>
+
+namespace lbfe::fem {
+
+PetscErrorCode CantileverConfig::Read(OptionsBlock &opts) {
+  PetscInt kind = load == CantileverLoadKind::Tip ? 0 : 1, part = partitioner == Partitioner::Metis ? 0 : 1;
+  PetscFunctionBeginUser;
+  PetscCall(opts.String("-mesh", "gmsh mesh file (clamp tag 101, tip 102); empty: generate with lbfe.meshes", &mesh));
+  PetscCall(opts.Real("-length", "fibre length L (m)", &length, 0, PETSC_MAX_REAL, true));
+  PetscCall(opts.Real("-diameter", "fibre diameter d (m)", &diameter, 0, PETSC_MAX_REAL, true));
+  PetscCall(opts.Int("-elements_across", "tetrahedra across the diameter (h = d/N)", &elements_across, 1, 200));
+  PetscCall(opts.Choice("-load", "tip: traction on the tip face; uniform: body force along the fibre", {"tip", "uniform"},
+                        &kind));
+  PetscCall(opts.Real("-force", "total load along -z (N)", &force));
+  PetscCall(opts.Real("-youngs_modulus", "Young's modulus E (Pa)", &material.E, 0, PETSC_MAX_REAL, true));
+  PetscCall(opts.Real("-poisson_ratio", "Poisson ratio", &material.nu, -1, 0.5, true, true));
+  PetscCall(opts.Real("-density", "solid density (kg/m^3)", &material.rho, 0, PETSC_MAX_REAL, true));
+  PetscCall(opts.Choice("-fem_partitioner", "cell partitioner for the FE mesh", {"metis", "ptscotch"}, &part));
+  load = kind == 0 ? CantileverLoadKind::Tip : CantileverLoadKind::Uniform;
+  partitioner = part == 0 ? Partitioner::Metis : Partitioner::PTScotch;
+  PetscFunctionReturn(0);
+}
+
+PetscReal CantileverConfig::ReferenceDeflection() const {
+  return load == CantileverLoadKind::Tip ? TimoshenkoTipDeflection(Beam(), force)
+                                         : TimoshenkoUniformDeflection(Beam(), force / length);
+}
+
+PetscErrorCode BuildCantilever(MPI_Comm comm, const CantileverConfig &cfg, const std::string &workdir,
+                               ElasticSolid *solid, std::string *mesh_path) {
+  DM dm;
+  PetscFunctionBeginUser;
+  std::string path = cfg.mesh;
+  if (path.empty()) {
+    char len[64], d[64], n[32];
+    std::snprintf(len, sizeof len, "%.17g", (double)cfg.length);
+    std::snprintf(d, sizeof d, "%.17g", (double)cfg.diameter);
+    std::snprintf(n, sizeof n, "%d", (int)cfg.elements_across);
+    path = workdir + "/cantilever.msh";
+    PetscCall(GenerateMesh(comm, {"cantilever", "--d", d, "--length", len, "--elements-across", n}, path));
+  }
+  if (mesh_path) *mesh_path = path;
+  PetscCall(LoadMesh(comm, path, {{3, 1, "body_0"}, {2, kClampTag, "clamp"}, {2, kTipTag, "tip"}}, cfg.partitioner, &dm));
+  PetscCall(solid->Setup(dm, cfg.material));
+  PetscCall(solid->AddDirichlet(kClampTag, {true, true, true}));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode AddCantileverLoad(const ElasticSolid &solid, const CantileverConfig &cfg, Vec F) {
+  PetscFunctionBeginUser;
+  if (cfg.load == CantileverLoadKind::Tip) {
+    PetscReal area;
+    PetscCall(solid.FaceArea(kTipTag, &area));
+    const PetscReal t[3] = {0, 0, -cfg.force / area};
+    PetscCall(solid.AddTraction(kTipTag, t, F));
+  } else {
+    PetscReal volume;
+    PetscCall(solid.Volume(&volume));
+    const PetscReal f[3] = {0, 0, -cfg.force / volume};
+    PetscCall(solid.AddBodyForce(f, F));
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode TipDeflection(const ElasticSolid &solid, Vec u, PetscReal *delta) {
+  PetscReal mean[3];
+  PetscFunctionBeginUser;
+  PetscCall(solid.FaceAverage(kTipTag, u, mean));
+  *delta = -mean[2];
+  PetscFunctionReturn(0);
+}
+
+}  // namespace lbfe::fem

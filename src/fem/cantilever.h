@@ -1,0 +1,47 @@
+// The clamped circular fibre shared by the cantilever, oscillator and bench-fem scenes: options,
+// mesh (python/lbfe/meshes.py unless -mesh), the clamp at x = 0, the load, the tip deflection.
+// Axis along +x, clamp face tag 101 at x = 0, tip face tag 102 at x = L; loads act along -z.
+#pragma once
+
+#include <string>
+
+#include "core/options.h"
+#include "fem/beam.h"
+#include "fem/elasticity.h"
+#include "fem/mesh.h"
+
+namespace lbfe::fem {
+
+inline constexpr PetscInt kClampTag = 101;
+inline constexpr PetscInt kTipTag = 102;
+
+enum class CantileverLoadKind { Tip, Uniform };
+
+struct CantileverConfig {
+  std::string mesh;                // -mesh FILE; empty: generate one
+  PetscReal length = 10e-3;        // m
+  PetscReal diameter = 1e-3;       // m
+  PetscInt elements_across = 10;
+  CantileverLoadKind load = CantileverLoadKind::Tip;
+  PetscReal force = 1e-3;          // N, total load
+  Material material{1e9, 0.3, 1000.0};
+  Partitioner partitioner = Partitioner::Metis;
+
+  // Reads -mesh, -length, -diameter, -elements_across, -load, -force, -youngs_modulus,
+  // -poisson_ratio, -density, -fem_partitioner inside an open OptionsBlock.
+  PetscErrorCode Read(OptionsBlock &opts);
+  CircularBeam Beam() const { return {length, diameter, material.E, material.nu, material.rho}; }
+  // Timoshenko reference deflection for the configured load (m).
+  PetscReal ReferenceDeflection() const;
+};
+
+// Mesh (generated into `workdir` unless cfg.mesh is set), load, distribute, assemble, clamp.
+PetscErrorCode BuildCantilever(MPI_Comm comm, const CantileverConfig &cfg, const std::string &workdir,
+                               ElasticSolid *solid, std::string *mesh_path);
+// F += the configured load: tip — uniform traction on the tip face; uniform — body force; total
+// `force` along -z exactly (scaled by the mesh's own tip area or volume).
+PetscErrorCode AddCantileverLoad(const ElasticSolid &solid, const CantileverConfig &cfg, Vec F);
+// Deflection along -z: the area-weighted mean of -u_z over the tip face (m).
+PetscErrorCode TipDeflection(const ElasticSolid &solid, Vec u, PetscReal *delta);
+
+}  // namespace lbfe::fem

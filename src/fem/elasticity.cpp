@@ -1,0 +1,543 @@
+#include "fem/elasticity.h"
+
+#include <cmath>
+#include <set>
+
+#include "fem/mesh.h"
+
+namespace lbfe::fem {
+
+PetscReal VonMises(const SymTensor &s) {
+  const PetscReal d0 = s[0] - s[1], d1 = s[1] - s[2], d2 = s[2] - s[0];
+  return std::sqrt(0.5 * (d0 * d0 + d1 * d1 + d2 * d2) + 3.0 * (s[3] * s[3] + s[4] * s[4] + s[5] * s[5]));
+}
+
+ElasticSolid::~ElasticSolid() {
+  (void)KSPDestroy(&static_ksp_);
+  (void)MatDestroy(&K_);
+  (void)MatDestroy(&M_);
+  (void)MatDestroy(&Kc_);
+  (void)VecDestroy(&ML_);
+  (void)VecDestroy(&X_);
+  (void)VecDestroy(&Fext_);
+  (void)VecDestroy(&mask_);
+  (void)VecDestroy(&local_);
+  (void)DMDestroy(&dm_);
+}
+
+PetscErrorCode ElasticSolid::Setup(DM dm, const Material &material) {
+  PetscSection section;
+  PetscInt pstart, pend;
+  PetscFunctionBeginUser;
+  dm_ = dm;
+  material_ = material;
+  // 1. Dof layout: 3 displacement components on every vertex.
+  PetscCall(DMPlexGetDepthStratum(dm_, 0, &vstart_, &vend_));
+  PetscCall(DMPlexGetChart(dm_, &pstart, &pend));
+  PetscCall(PetscSectionCreate(PetscObjectComm((PetscObject)dm_), &section));
+  PetscCall(PetscSectionSetChart(section, pstart, pend));
+  for (PetscInt v = vstart_; v < vend_; ++v) PetscCall(PetscSectionSetDof(section, v, 3));
+  PetscCall(PetscSectionSetUp(section));
+  PetscCall(DMSetLocalSection(dm_, section));
+  PetscCall(PetscSectionDestroy(&section));
+  PetscCall(DMCreateLocalVector(dm_, &local_));
+  // 2. Cell tables, then the operators.
+  PetscCall(BuildTables());
+  PetscCall(Assemble());
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticSolid::VertexIds(PetscInt point, PetscInt *global, PetscInt *local_offset) const {
+  PetscSection ls, gs;
+  PetscInt goff;
+  PetscFunctionBeginUser;
+  PetscCall(DMGetLocalSection(dm_, &ls));
+  PetscCall(DMGetGlobalSection(dm_, &gs));
+  PetscCall(PetscSectionGetOffset(gs, point, &goff));
+  // Non-owned points carry -(offset + 1) in the global section.
+  *global = (goff < 0 ? -(goff + 1) : goff) / 3;
+  if (local_offset) PetscCall(PetscSectionGetOffset(ls, point, local_offset));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticSolid::VertexPosition(PetscInt point, PetscReal x[3]) const {
+  Vec coords;
+  PetscSection cs;
+  const PetscScalar *a;
+  PetscInt off;
+  PetscFunctionBeginUser;
+  PetscCall(DMGetCoordinatesLocal(dm_, &coords));
+  PetscCall(DMGetCoordinateSection(dm_, &cs));
+  PetscCall(PetscSectionGetOffset(cs, point, &off));
+  PetscCall(VecGetArrayRead(coords, &a));
+  for (int d = 0; d < 3; ++d) x[d] = PetscRealPart(a[off + d]);
+  PetscCall(VecRestoreArrayRead(coords, &a));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticSolid::FaceVertices(PetscInt face, PetscInt v[3]) const {
+  PetscInt *closure = nullptr, n, k = 0;
+  PetscFunctionBeginUser;
+  PetscCall(DMPlexGetTransitiveClosure(dm_, face, PETSC_TRUE, &n, &closure));
+  for (PetscInt i = 0; i < n; ++i)
+    if (closure[2 * i] >= vstart_ && closure[2 * i] < vend_ && k < 3) v[k++] = closure[2 * i];
+  PetscCall(DMPlexRestoreTransitiveClosure(dm_, face, PETSC_TRUE, &n, &closure));
+  PetscCheck(k == 3, PETSC_COMM_SELF, PETSC_ERR_PLIB, "face %" PetscInt_FMT " has %" PetscInt_FMT " vertices, not 3", face, k);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticSolid::BuildTables() {
+  PetscInt cstart, cend, maxbody = -1;
+  DMLabel cellsets;
+  MPI_Comm comm = Comm();
+  PetscFunctionBeginUser;
+  PetscCall(DMPlexGetHeightStratum(dm_, 0, &cstart, &cend));
+  ncells_ = cend - cstart;
+  cell_vertex_.resize(4 * ncells_);
+  cell_offset_.resize(4 * ncells_);
+  cell_body_.assign(ncells_, 0);
+  cell_grad_.resize(12 * ncells_);
+  cell_volume_.resize(ncells_);
+  PetscCall(DMGetLabel(dm_, kCellSets, &cellsets));
+  for (PetscInt c = 0; c < ncells_; ++c) {
+    PetscInt *closure = nullptr, n, k = 0, pts[4];
+    PetscCall(DMPlexGetTransitiveClosure(dm_, cstart + c, PETSC_TRUE, &n, &closure));
+    for (PetscInt i = 0; i < n; ++i)
+      if (closure[2 * i] >= vstart_ && closure[2 * i] < vend_ && k < 4) pts[k++] = closure[2 * i];
+    PetscCall(DMPlexRestoreTransitiveClosure(dm_, cstart + c, PETSC_TRUE, &n, &closure));
+    PetscCheck(k == 4, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "cell %" PetscInt_FMT " has %" PetscInt_FMT " vertices, not 4", c, k);
+    PetscReal X[4][3];
+    for (int a = 0; a < 4; ++a) {
+      PetscCall(VertexIds(pts[a], &cell_vertex_[4 * c + a], &cell_offset_[4 * c + a]));
+      PetscCall(VertexPosition(pts[a], X[a]));
+    }
+    // P1 gradients: J = [X1-X0, X2-X0, X3-X0] (columns), grad N_a = row a of J^-1 (a = 1..3),
+    // grad N_0 = -(sum of the others); volume |det J| / 6.
+    PetscReal J[3][3], Ji[3][3];
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) J[i][j] = X[j + 1][i] - X[0][i];
+    const PetscReal det = J[0][0] * (J[1][1] * J[2][2] - J[1][2] * J[2][1]) -
+                          J[0][1] * (J[1][0] * J[2][2] - J[1][2] * J[2][0]) +
+                          J[0][2] * (J[1][0] * J[2][1] - J[1][1] * J[2][0]);
+    PetscCheck(std::abs(det) > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "cell %" PetscInt_FMT " is degenerate (zero volume)", c);
+    Ji[0][0] = (J[1][1] * J[2][2] - J[1][2] * J[2][1]) / det;
+    Ji[0][1] = (J[0][2] * J[2][1] - J[0][1] * J[2][2]) / det;
+    Ji[0][2] = (J[0][1] * J[1][2] - J[0][2] * J[1][1]) / det;
+    Ji[1][0] = (J[1][2] * J[2][0] - J[1][0] * J[2][2]) / det;
+    Ji[1][1] = (J[0][0] * J[2][2] - J[0][2] * J[2][0]) / det;
+    Ji[1][2] = (J[0][2] * J[1][0] - J[0][0] * J[1][2]) / det;
+    Ji[2][0] = (J[1][0] * J[2][1] - J[1][1] * J[2][0]) / det;
+    Ji[2][1] = (J[0][1] * J[2][0] - J[0][0] * J[2][1]) / det;
+    Ji[2][2] = (J[0][0] * J[1][1] - J[0][1] * J[1][0]) / det;
+    PetscReal *g = &cell_grad_[12 * c];
+    for (int d = 0; d < 3; ++d) {
+      g[d] = -(Ji[0][d] + Ji[1][d] + Ji[2][d]);
+      for (int a = 1; a < 4; ++a) g[3 * a + d] = Ji[a - 1][d];
+    }
+    cell_volume_[c] = std::abs(det) / 6.0;
+    PetscInt tag = 1;
+    if (cellsets) PetscCall(DMLabelGetValue(cellsets, cstart + c, &tag));
+    cell_body_[c] = tag > 0 ? tag - 1 : 0;
+    maxbody = PetscMax(maxbody, cell_body_[c]);
+  }
+  PetscCallMPI(MPI_Allreduce(&maxbody, &nbodies_, 1, MPIU_INT, MPI_MAX, comm));
+  nbodies_ += 1;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticSolid::Assemble() {
+  Mat pre;
+  PetscInt nlocal;
+  const PetscReal lam = material_.Lambda(), mu = material_.Mu(), rho = material_.rho;
+  MPI_Comm comm = Comm();
+  PetscFunctionBeginUser;
+  PetscCall(DMCreateGlobalVector(dm_, &X_));
+  PetscCall(VecSetBlockSize(X_, 3));
+  PetscCall(VecGetLocalSize(X_, &nlocal));
+  PetscCall(VecGetSize(X_, &nglobal_));
+  PetscCall(VecDuplicate(X_, &ML_));
+  PetscCall(VecDuplicate(X_, &Fext_));
+  PetscCall(VecDuplicate(X_, &mask_));
+  PetscCall(VecZeroEntries(Fext_));
+  PetscCall(VecZeroEntries(mask_));
+  // 1. Reference coordinates in the dof layout (owned vertices): the rigid-body modes are built on it.
+  {
+    PetscSection gs;
+    PetscScalar *x;
+    PetscInt rstart;
+    PetscCall(DMGetGlobalSection(dm_, &gs));
+    PetscCall(VecGetOwnershipRange(X_, &rstart, nullptr));
+    PetscCall(VecGetArray(X_, &x));
+    for (PetscInt v = vstart_; v < vend_; ++v) {
+      PetscInt goff;
+      PetscCall(PetscSectionGetOffset(gs, v, &goff));
+      if (goff < 0) continue;
+      PetscReal p[3];
+      PetscCall(VertexPosition(v, p));
+      for (int d = 0; d < 3; ++d) x[goff - rstart + d] = p[d];
+    }
+    PetscCall(VecRestoreArray(X_, &x));
+  }
+  // 2. Sparsity from the cell connectivity (MATPREALLOCATOR: much faster than DMCreateMatrix).
+  PetscCall(MatCreate(comm, &K_));
+  PetscCall(MatSetSizes(K_, nlocal, nlocal, nglobal_, nglobal_));
+  PetscCall(MatSetBlockSize(K_, 3));
+  PetscCall(MatSetType(K_, MATAIJ));
+  PetscCall(MatCreate(comm, &pre));
+  PetscCall(MatSetSizes(pre, nlocal, nlocal, nglobal_, nglobal_));
+  PetscCall(MatSetBlockSize(pre, 3));
+  PetscCall(MatSetType(pre, MATPREALLOCATOR));
+  PetscCall(MatSetUp(pre));
+  {
+    PetscScalar zero[144] = {0};
+    for (PetscInt c = 0; c < ncells_; ++c)
+      PetscCall(MatSetValuesBlocked(pre, 4, &cell_vertex_[4 * c], 4, &cell_vertex_[4 * c], zero, ADD_VALUES));
+  }
+  PetscCall(MatAssemblyBegin(pre, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatAssemblyEnd(pre, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatPreallocatorPreallocate(pre, PETSC_TRUE, K_));
+  PetscCall(MatDestroy(&pre));
+  PetscCall(MatSetOption(K_, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE));
+  PetscCall(MatDuplicate(K_, MAT_DO_NOT_COPY_VALUES, &M_));
+  // 3. Element matrices (12 x 12, dof 3a+i = component i of vertex a):
+  //    K_e = V [λ ∂_i N_a ∂_j N_b + μ ∂_j N_a ∂_i N_b + μ δ_ij ∇N_a·∇N_b],
+  //    consistent M_e = ρ V (1 + δ_ab) / 20 δ_ij (Zienkiewicz & Taylor, linear tetrahedron).
+  for (PetscInt c = 0; c < ncells_; ++c) {
+    const PetscReal *g = &cell_grad_[12 * c], V = cell_volume_[c];
+    PetscScalar ke[144], me[144];
+    for (int a = 0; a < 4; ++a)
+      for (int b = 0; b < 4; ++b) {
+        const PetscReal gg = g[3 * a] * g[3 * b] + g[3 * a + 1] * g[3 * b + 1] + g[3 * a + 2] * g[3 * b + 2];
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j) {
+            const int r = 3 * a + i, s = 3 * b + j;
+            ke[12 * r + s] = V * (lam * g[3 * a + i] * g[3 * b + j] + mu * g[3 * a + j] * g[3 * b + i] + (i == j ? mu * gg : 0.0));
+            me[12 * r + s] = i == j ? rho * V * (a == b ? 2.0 : 1.0) / 20.0 : 0.0;
+          }
+      }
+    PetscCall(MatSetValuesBlocked(K_, 4, &cell_vertex_[4 * c], 4, &cell_vertex_[4 * c], ke, ADD_VALUES));
+    PetscCall(MatSetValuesBlocked(M_, 4, &cell_vertex_[4 * c], 4, &cell_vertex_[4 * c], me, ADD_VALUES));
+  }
+  PetscCall(MatAssemblyBegin(K_, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatAssemblyBegin(M_, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatAssemblyEnd(K_, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatAssemblyEnd(M_, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatSetOption(K_, MAT_SPD, PETSC_TRUE));
+  PetscCall(MatSetOption(M_, MAT_SPD, PETSC_TRUE));
+  // 4. Lumped mass: row sums of the consistent mass (ρV/4 per vertex and component).
+  PetscCall(MatGetRowSum(M_, ML_));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticSolid::AddDirichlet(PetscInt face_tag, const std::array<bool, 3> &fixed) {
+  DMLabel faces;
+  PetscInt n = 0, rstart, rend;
+  IS is = nullptr;
+  const PetscInt *pts = nullptr;
+  PetscFunctionBeginUser;
+  PetscCall(CountTagged(dm_, 2, face_tag, &n));
+  PetscCheck(n > 0, Comm(), PETSC_ERR_ARG_WRONG, "Dirichlet condition on face tag %" PetscInt_FMT
+             ": the mesh has no faces with that tag", face_tag);
+  // A vertex of a tagged face may be owned by a rank that holds none of those faces: mark from the
+  // faces' ranks into a global mask, then read back the owned entries.
+  PetscCall(DMGetLabel(dm_, kFaceSets, &faces));
+  PetscCall(DMLabelGetStratumIS(faces, face_tag, &is));
+  PetscInt nf = 0;
+  if (is) {
+    PetscCall(ISGetLocalSize(is, &nf));
+    PetscCall(ISGetIndices(is, &pts));
+  }
+  for (PetscInt f = 0; f < nf; ++f) {
+    PetscInt v[3];
+    PetscCall(FaceVertices(pts[f], v));
+    for (int k = 0; k < 3; ++k) {
+      PetscInt g;
+      PetscCall(VertexIds(v[k], &g, nullptr));
+      for (int d = 0; d < 3; ++d)
+        if (fixed[d]) PetscCall(VecSetValue(mask_, 3 * g + d, 1.0, INSERT_VALUES));
+    }
+  }
+  if (is) {
+    PetscCall(ISRestoreIndices(is, &pts));
+    PetscCall(ISDestroy(&is));
+  }
+  PetscCall(VecAssemblyBegin(mask_));
+  PetscCall(VecAssemblyEnd(mask_));
+  const PetscScalar *m;
+  PetscCall(VecGetOwnershipRange(mask_, &rstart, &rend));
+  PetscCall(VecGetArrayRead(mask_, &m));
+  constrained_.clear();
+  for (PetscInt i = rstart; i < rend; ++i)
+    if (PetscRealPart(m[i - rstart]) != 0) constrained_.push_back(i);
+  PetscCall(VecRestoreArrayRead(mask_, &m));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticSolid::AddTraction(PetscInt face_tag, const PetscReal t[3], Vec F) const {
+  DMLabel faces;
+  IS is = nullptr;
+  const PetscInt *pts = nullptr;
+  PetscInt nf = 0;
+  PetscFunctionBeginUser;
+  PetscCall(DMGetLabel(dm_, kFaceSets, &faces));
+  if (faces) PetscCall(DMLabelGetStratumIS(faces, face_tag, &is));
+  if (is) {
+    PetscCall(ISGetLocalSize(is, &nf));
+    PetscCall(ISGetIndices(is, &pts));
+  }
+  // Constant traction on a linear triangle: ∫ N_a t dA = t A / 3 at each vertex.
+  for (PetscInt f = 0; f < nf; ++f) {
+    PetscInt v[3], g[3];
+    PetscReal x[3][3];
+    for (int k = 0; k < 3; ++k) x[k][0] = 0;
+    PetscCall(FaceVertices(pts[f], v));
+    for (int k = 0; k < 3; ++k) {
+      PetscCall(VertexIds(v[k], &g[k], nullptr));
+      PetscCall(VertexPosition(v[k], x[k]));
+    }
+    const PetscReal e1[3] = {x[1][0] - x[0][0], x[1][1] - x[0][1], x[1][2] - x[0][2]};
+    const PetscReal e2[3] = {x[2][0] - x[0][0], x[2][1] - x[0][1], x[2][2] - x[0][2]};
+    const PetscReal n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    const PetscReal area = 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    PetscScalar val[9];
+    for (int k = 0; k < 3; ++k)
+      for (int d = 0; d < 3; ++d) val[3 * k + d] = t[d] * area / 3.0;
+    PetscCall(VecSetValuesBlocked(F, 3, g, val, ADD_VALUES));
+  }
+  if (is) {
+    PetscCall(ISRestoreIndices(is, &pts));
+    PetscCall(ISDestroy(&is));
+  }
+  PetscCall(VecAssemblyBegin(F));
+  PetscCall(VecAssemblyEnd(F));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticSolid::AddBodyForce(const PetscReal f[3], Vec F) const {
+  PetscFunctionBeginUser;
+  // Constant body force on a linear tetrahedron: ∫ N_a f dV = f V / 4 at each vertex.
+  for (PetscInt c = 0; c < ncells_; ++c) {
+    PetscScalar val[12];
+    for (int a = 0; a < 4; ++a)
+      for (int d = 0; d < 3; ++d) val[3 * a + d] = f[d] * cell_volume_[c] / 4.0;
+    PetscCall(VecSetValuesBlocked(F, 4, &cell_vertex_[4 * c], val, ADD_VALUES));
+  }
+  PetscCall(VecAssemblyBegin(F));
+  PetscCall(VecAssemblyEnd(F));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticSolid::CreateVector(Vec *v) const {
+  PetscFunctionBeginUser;
+  PetscCall(VecDuplicate(X_, v));
+  PetscCall(VecZeroEntries(*v));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticSolid::SetConstrained(Vec v, Vec prescribed) const {
+  PetscInt rstart;
+  PetscScalar *a;
+  const PetscScalar *p = nullptr;
+  PetscFunctionBeginUser;
+  PetscCall(VecGetOwnershipRange(v, &rstart, nullptr));
+  PetscCall(VecGetArray(v, &a));
+  if (prescribed) PetscCall(VecGetArrayRead(prescribed, &p));
+  for (PetscInt i : constrained_) a[i - rstart] = p ? p[i - rstart] : 0.0;
+  if (prescribed) PetscCall(VecRestoreArrayRead(prescribed, &p));
+  PetscCall(VecRestoreArray(v, &a));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticSolid::ZeroConstrained(Vec v) const {
+  PetscFunctionBeginUser;
+  PetscCall(SetConstrained(v, nullptr));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticSolid::ConstrainOperator(Mat A) const {
+  PetscFunctionBeginUser;
+  PetscCall(MatZeroRowsColumns(A, (PetscInt)constrained_.size(), constrained_.data(), 1.0, nullptr, nullptr));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticSolid::CreateSolver(Mat A, PetscReal rtol, const char *prefix, KSP *ksp) const {
+  MatNullSpace rigid;
+  PC pc;
+  PetscFunctionBeginUser;
+  // The 6 rigid-body modes of the coordinate field; GAMG restricts them to each aggregate, so they
+  // span every body's own rigid modes when the mesh holds several disconnected fibres.
+  PetscCall(MatNullSpaceCreateRigidBody(X_, &rigid));
+  PetscCall(MatSetNearNullSpace(A, rigid));
+  PetscCall(MatNullSpaceDestroy(&rigid));
+  PetscCall(MatSetOption(A, MAT_SPD, PETSC_TRUE));
+  PetscCall(KSPCreate(Comm(), ksp));
+  PetscCall(KSPSetOptionsPrefix(*ksp, prefix));
+  PetscCall(KSPSetOperators(*ksp, A, A));
+  PetscCall(KSPSetType(*ksp, KSPCG));
+  PetscCall(KSPGetPC(*ksp, &pc));
+  PetscCall(PCSetType(pc, PCGAMG));
+  PetscCall(KSPSetTolerances(*ksp, rtol, 0.0, PETSC_DEFAULT, 2000));
+  PetscCall(KSPSetFromOptions(*ksp));
+  PetscCall(KSPSetUp(*ksp));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticSolid::SolveStatic(Vec F, Vec u, PetscReal rtol) {
+  Vec ud, rhs;
+  KSPConvergedReason reason;
+  PetscFunctionBeginUser;
+  if (!static_ksp_) {
+    PetscCall(MatDuplicate(K_, MAT_COPY_VALUES, &Kc_));
+    PetscCall(ConstrainOperator(Kc_));
+    PetscCall(CreateSolver(Kc_, rtol, "fem_", &static_ksp_));
+  }
+  // Lifting: K_ff u_f = F_f - K_fc u_c, with u_c the prescribed values.
+  PetscCall(CreateVector(&ud));
+  PetscCall(SetConstrained(ud, u));
+  PetscCall(VecDuplicate(F, &rhs));
+  PetscCall(MatMult(K_, ud, rhs));
+  PetscCall(VecAYPX(rhs, -1.0, F));
+  PetscCall(SetConstrained(rhs, ud));
+  PetscCall(KSPSolve(static_ksp_, rhs, u));
+  PetscCall(KSPGetConvergedReason(static_ksp_, &reason));
+  PetscCheck(reason > 0, Comm(), PETSC_ERR_NOT_CONVERGED,
+             "static FE solve did not converge (%s); try -fem_ksp_max_it or a direct solver "
+             "(-fem_ksp_type preonly -fem_pc_type cholesky -fem_pc_factor_mat_solver_type mumps)",
+             KSPConvergedReasons[reason]);
+  PetscCall(VecDestroy(&ud));
+  PetscCall(VecDestroy(&rhs));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticSolid::StrainEnergy(Vec u, PetscReal *e) const {
+  Vec Ku;
+  PetscScalar d;
+  PetscFunctionBeginUser;
+  PetscCall(VecDuplicate(u, &Ku));
+  PetscCall(MatMult(K_, u, Ku));
+  PetscCall(VecDot(u, Ku, &d));
+  *e = 0.5 * PetscRealPart(d);
+  PetscCall(VecDestroy(&Ku));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticSolid::KineticEnergy(Vec v, PetscReal *e) const {
+  Vec Mv;
+  PetscScalar d;
+  PetscFunctionBeginUser;
+  PetscCall(VecDuplicate(v, &Mv));
+  PetscCall(MatMult(M_, v, Mv));
+  PetscCall(VecDot(v, Mv, &d));
+  *e = 0.5 * PetscRealPart(d);
+  PetscCall(VecDestroy(&Mv));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticSolid::CellStrainStress(Vec u, std::vector<SymTensor> *strain,
+                                              std::vector<SymTensor> *stress) const {
+  const PetscScalar *a;
+  const PetscReal lam = material_.Lambda(), mu = material_.Mu();
+  PetscFunctionBeginUser;
+  PetscCall(DMGlobalToLocal(dm_, u, INSERT_VALUES, local_));
+  PetscCall(VecGetArrayRead(local_, &a));
+  if (strain) strain->resize(ncells_);
+  if (stress) stress->resize(ncells_);
+  for (PetscInt c = 0; c < ncells_; ++c) {
+    // ε = sym(Σ_a u_a ⊗ ∇N_a), σ = λ tr(ε) I + 2μ ε.
+    PetscReal G[3][3] = {{0}};
+    const PetscReal *g = &cell_grad_[12 * c];
+    for (int k = 0; k < 4; ++k) {
+      const PetscInt off = cell_offset_[4 * c + k];
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) G[i][j] += PetscRealPart(a[off + i]) * g[3 * k + j];
+    }
+    const SymTensor e = {G[0][0], G[1][1], G[2][2], 0.5 * (G[0][1] + G[1][0]), 0.5 * (G[1][2] + G[2][1]),
+                         0.5 * (G[2][0] + G[0][2])};
+    const PetscReal tr = e[0] + e[1] + e[2];
+    if (strain) (*strain)[c] = e;
+    if (stress)
+      (*stress)[c] = {lam * tr + 2 * mu * e[0], lam * tr + 2 * mu * e[1], lam * tr + 2 * mu * e[2],
+                      2 * mu * e[3], 2 * mu * e[4], 2 * mu * e[5]};
+  }
+  PetscCall(VecRestoreArrayRead(local_, &a));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticSolid::FaceAverage(PetscInt face_tag, Vec u, PetscReal mean[3]) const {
+  DMLabel faces;
+  IS is = nullptr;
+  const PetscInt *pts = nullptr;
+  const PetscScalar *a;
+  PetscInt nf = 0;
+  PetscReal sum[4] = {0, 0, 0, 0}, tot[4];
+  PetscFunctionBeginUser;
+  PetscCall(DMGlobalToLocal(dm_, u, INSERT_VALUES, local_));
+  PetscCall(VecGetArrayRead(local_, &a));
+  PetscCall(DMGetLabel(dm_, kFaceSets, &faces));
+  if (faces) PetscCall(DMLabelGetStratumIS(faces, face_tag, &is));
+  if (is) {
+    PetscCall(ISGetLocalSize(is, &nf));
+    PetscCall(ISGetIndices(is, &pts));
+  }
+  for (PetscInt f = 0; f < nf; ++f) {
+    PetscInt v[3], off[3], g;
+    PetscReal x[3][3];
+    PetscCall(FaceVertices(pts[f], v));
+    for (int k = 0; k < 3; ++k) {
+      PetscCall(VertexIds(v[k], &g, &off[k]));
+      PetscCall(VertexPosition(v[k], x[k]));
+    }
+    const PetscReal e1[3] = {x[1][0] - x[0][0], x[1][1] - x[0][1], x[1][2] - x[0][2]};
+    const PetscReal e2[3] = {x[2][0] - x[0][0], x[2][1] - x[0][1], x[2][2] - x[0][2]};
+    const PetscReal n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    const PetscReal area = 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    for (int d = 0; d < 3; ++d)
+      sum[d] += area * PetscRealPart(a[off[0] + d] + a[off[1] + d] + a[off[2] + d]) / 3.0;
+    sum[3] += area;
+  }
+  if (is) {
+    PetscCall(ISRestoreIndices(is, &pts));
+    PetscCall(ISDestroy(&is));
+  }
+  PetscCall(VecRestoreArrayRead(local_, &a));
+  PetscCallMPI(MPI_Allreduce(sum, tot, 4, MPIU_REAL, MPI_SUM, Comm()));
+  PetscCheck(tot[3] > 0, Comm(), PETSC_ERR_ARG_WRONG, "no faces with tag %" PetscInt_FMT " to average over", face_tag);
+  for (int d = 0; d < 3; ++d) mean[d] = tot[d] / tot[3];
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticSolid::FaceArea(PetscInt face_tag, PetscReal *area) const {
+  DMLabel faces;
+  IS is = nullptr;
+  const PetscInt *pts = nullptr;
+  PetscInt nf = 0;
+  PetscReal a = 0;
+  PetscFunctionBeginUser;
+  PetscCall(DMGetLabel(dm_, kFaceSets, &faces));
+  if (faces) PetscCall(DMLabelGetStratumIS(faces, face_tag, &is));
+  if (is) {
+    PetscCall(ISGetLocalSize(is, &nf));
+    PetscCall(ISGetIndices(is, &pts));
+  }
+  for (PetscInt f = 0; f < nf; ++f) {
+    PetscReal vol;
+    PetscCall(DMPlexComputeCellGeometryFVM(dm_, pts[f], &vol, nullptr, nullptr));
+    a += vol;
+  }
+  if (is) {
+    PetscCall(ISRestoreIndices(is, &pts));
+    PetscCall(ISDestroy(&is));
+  }
+  PetscCallMPI(MPI_Allreduce(&a, area, 1, MPIU_REAL, MPI_SUM, Comm()));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticSolid::Volume(PetscReal *volume) const {
+  PetscReal v = 0;
+  PetscFunctionBeginUser;
+  for (PetscReal c : cell_volume_) v += c;
+  PetscCallMPI(MPI_Allreduce(&v, volume, 1, MPIU_REAL, MPI_SUM, Comm()));
+  PetscFunctionReturn(0);
+}
+
+}  // namespace lbfe::fem

@@ -1,0 +1,117 @@
+// Linear elasticity on P1 tetrahedra over a distributed DMPlex (REFERENCES.md §2).
+//
+// Dofs: 3 per vertex (x, y, z displacement, m), no constraint dofs in the section, so the global
+// vector of every rank holds 3 entries per owned vertex and vertex block ids are stable.
+// Dirichlet conditions are applied to operators with MatZeroRowsColumns (unit diagonal, symmetric,
+// so CG, GAMG and Cholesky still apply) and to right-hand sides by lifting; K and M themselves stay
+// unconstrained, so energies ½uᵀKu and ½vᵀMv are those of the whole body.
+#pragma once
+
+#include <petscdmplex.h>
+#include <petscksp.h>
+
+#include <array>
+#include <vector>
+
+namespace lbfe::fem {
+
+struct Material {
+  PetscReal E = 1.0;     // Young's modulus (Pa)
+  PetscReal nu = 0.3;    // Poisson ratio
+  PetscReal rho = 1.0;   // density (kg/m^3)
+  PetscReal Lambda() const { return E * nu / ((1 + nu) * (1 - 2 * nu)); }
+  PetscReal Mu() const { return E / (2 * (1 + nu)); }
+};
+
+// Symmetric stress or strain tensor: xx, yy, zz, xy, yz, zx (tensor, not engineering, shear strain).
+using SymTensor = std::array<PetscReal, 6>;
+
+PetscReal VonMises(const SymTensor &s);
+
+class ElasticSolid {
+ public:
+  ElasticSolid() = default;
+  ~ElasticSolid();
+  ElasticSolid(const ElasticSolid &) = delete;
+  ElasticSolid &operator=(const ElasticSolid &) = delete;
+
+  // Takes ownership of the distributed mesh; builds the dof layout, assembles K, consistent M and
+  // lumped M (row sums) with MATPREALLOCATOR preallocation.
+  PetscErrorCode Setup(DM dm, const Material &material);
+
+  // Fixes the displacement components marked in `fixed` on every vertex of the faces tagged
+  // `face_tag` (clamp: all three; symmetry plane normal to axis a: component a only, u·n = 0).
+  // Collective; call before creating solvers or integrators.
+  PetscErrorCode AddDirichlet(PetscInt face_tag, const std::array<bool, 3> &fixed);
+  // Constrained global dof indices owned by this rank (sorted).
+  const std::vector<PetscInt> &ConstrainedDofs() const { return constrained_; }
+
+  // Load vectors (N per dof): F += ∫ N t dA over the faces tagged `face_tag` (traction t in Pa),
+  // F += ∫ N f dV (body force f in N/m^3). Collective.
+  PetscErrorCode AddTraction(PetscInt face_tag, const PetscReal t[3], Vec F) const;
+  PetscErrorCode AddBodyForce(const PetscReal f[3], Vec F) const;
+
+  PetscErrorCode CreateVector(Vec *v) const;
+  // Sets v to the values of `prescribed` at constrained dofs and leaves the others (or zeroes them).
+  PetscErrorCode SetConstrained(Vec v, Vec prescribed) const;
+  PetscErrorCode ZeroConstrained(Vec v) const;
+  // A := A with constrained rows and columns zeroed and unit diagonal.
+  PetscErrorCode ConstrainOperator(Mat A) const;
+  // KSP with prefix -fem_ (default CG + GAMG with the rigid-body near-null space), set up on A.
+  PetscErrorCode CreateSolver(Mat A, PetscReal rtol, const char *prefix, KSP *ksp) const;
+
+  // Static solve K u = F under the Dirichlet conditions; on entry u holds the prescribed values at
+  // constrained dofs (zero for a clamp). The constrained operator and its KSP are built once.
+  PetscErrorCode SolveStatic(Vec F, Vec u, PetscReal rtol = 1e-10);
+
+  PetscErrorCode StrainEnergy(Vec u, PetscReal *e) const;   // ½ uᵀ K u (J)
+  PetscErrorCode KineticEnergy(Vec v, PetscReal *e) const;  // ½ vᵀ M v (J), consistent mass
+  // Per local cell, in local cell order.
+  PetscErrorCode CellStrainStress(Vec u, std::vector<SymTensor> *strain, std::vector<SymTensor> *stress) const;
+  // Area-weighted mean of u over the faces tagged `face_tag` (collective).
+  PetscErrorCode FaceAverage(PetscInt face_tag, Vec u, PetscReal mean[3]) const;
+  // Sum of the areas of the faces tagged `face_tag` and of the cell volumes (collective).
+  PetscErrorCode FaceArea(PetscInt face_tag, PetscReal *area) const;
+  PetscErrorCode Volume(PetscReal *volume) const;
+
+  DM Dm() const { return dm_; }
+  MPI_Comm Comm() const { return PetscObjectComm((PetscObject)dm_); }
+  Mat Stiffness() const { return K_; }
+  Mat Mass() const { return M_; }
+  Vec LumpedMass() const { return ML_; }
+  Vec Coordinates() const { return X_; }  // reference positions in the dof layout (m)
+  // External nodal forces for the next time step (SolidSurface::AddNodalForces adds into it).
+  Vec ExternalForce() const { return Fext_; }
+  const Material &GetMaterial() const { return material_; }
+  PetscInt NumBodies() const { return nbodies_; }
+  PetscInt NumLocalCells() const { return ncells_; }
+  PetscInt NumGlobalDofs() const { return nglobal_; }
+
+  // Mesh tables, local cell c: global vertex ids, local-vector offsets, body index.
+  const PetscInt *CellVertices(PetscInt c) const { return &cell_vertex_[4 * c]; }
+  PetscInt CellBody(PetscInt c) const { return cell_body_[c]; }
+  // Global vertex id and local-vector offset of a vertex point of the DMPlex.
+  PetscErrorCode VertexIds(PetscInt point, PetscInt *global, PetscInt *local_offset) const;
+  PetscErrorCode VertexPosition(PetscInt point, PetscReal x[3]) const;
+
+ private:
+  PetscErrorCode BuildTables();
+  PetscErrorCode Assemble();
+  PetscErrorCode FaceVertices(PetscInt face, PetscInt v[3]) const;
+
+  DM dm_ = nullptr;
+  Material material_;
+  PetscInt ncells_ = 0, nglobal_ = 0, nbodies_ = 0, vstart_ = 0, vend_ = 0;
+  std::vector<PetscInt> cell_vertex_;  // 4 global vertex ids per cell
+  std::vector<PetscInt> cell_offset_;  // 4 local-vector offsets per cell
+  std::vector<PetscInt> cell_body_;
+  std::vector<PetscReal> cell_grad_;   // 4 x 3 shape-function gradients per cell (1/m)
+  std::vector<PetscReal> cell_volume_;
+  Mat K_ = nullptr, M_ = nullptr, Kc_ = nullptr;
+  Vec ML_ = nullptr, X_ = nullptr, Fext_ = nullptr, mask_ = nullptr;
+  Vec local_ = nullptr;
+  KSP static_ksp_ = nullptr;
+  std::vector<PetscInt> constrained_;
+};
+
+}  // namespace lbfe::fem

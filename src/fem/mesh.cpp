@@ -1,0 +1,226 @@
+#include "fem/mesh.h"
+
+#include <metis.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "core/options.h"
+
+namespace lbfe::fem {
+
+PetscErrorCode ReadPartitionerOption(MPI_Comm comm, nlohmann::json *record, Partitioner *p) {
+  PetscInt choice = *p == Partitioner::Metis ? 0 : 1;
+  PetscFunctionBeginUser;
+  OptionsBlock opts(comm, "FE mesh partitioning", record);
+  PetscCall(opts.Begin());
+  PetscCall(opts.Choice("-fem_partitioner", "cell partitioner for the FE mesh", {"metis", "ptscotch"}, &choice));
+  PetscCall(opts.End());
+  *p = choice == 0 ? Partitioner::Metis : Partitioner::PTScotch;
+  PetscFunctionReturn(0);
+}
+
+// Checks on rank 0 that `path` is a complete MSH 2.2 / 4.1 file before PETSc parses it: PETSc's
+// reader reports a truncated file as a bare read error (or not at all), without naming the file.
+static std::string CheckMshFile(const std::string &path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "cannot open mesh file '" + path + "' (missing or unreadable); give an existing gmsh .msh file with -mesh";
+  std::string line;
+  std::getline(in, line);
+  if (line.rfind("$MeshFormat", 0) != 0)
+    return "mesh file '" + path + "' is not a gmsh MSH file (first line is not $MeshFormat)";
+  std::getline(in, line);
+  std::istringstream fmt(line);
+  std::string version;
+  fmt >> version;
+  if (version != "2.2" && version != "4.1")
+    return "mesh file '" + path + "' has MSH version '" + version +
+           "'; PETSc 3.18 reads 2.2 and 4.1 (write with gmsh option Mesh.MshFileVersion = 4.1)";
+  // Section markers are text lines even in binary files; the mesh needs complete node and element
+  // sections, and a file cut short ends without its closing $End... marker.
+  bool nodes = false, end_nodes = false, elements = false, end_elements = false;
+  std::string last;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line == "$Nodes") nodes = true;
+    if (line == "$EndNodes") end_nodes = true;
+    if (line == "$Elements") elements = true;
+    if (line == "$EndElements") end_elements = true;
+    if (!line.empty()) last = line;
+  }
+  if (!nodes || !elements) return "mesh file '" + path + "' has no $Nodes or no $Elements section";
+  if (!end_nodes || !end_elements || last.rfind("$End", 0) != 0)
+    return "mesh file '" + path + "' is truncated (a section is not closed by its $End marker); regenerate it";
+  return "";
+}
+
+static PetscErrorCode CheckOnRankZero(MPI_Comm comm, const std::string &path) {
+  PetscMPIInt rank;
+  int len = 0;
+  std::string msg;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  if (rank == 0) msg = CheckMshFile(path);
+  len = (int)msg.size();
+  PetscCallMPI(MPI_Bcast(&len, 1, MPI_INT, 0, comm));
+  msg.resize(len);
+  PetscCallMPI(MPI_Bcast(msg.data(), len, MPI_CHAR, 0, comm));
+  PetscCheck(len == 0, comm, PETSC_ERR_FILE_OPEN, "%s", msg.c_str());
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode GenerateMesh(MPI_Comm comm, const std::vector<std::string> &args, const std::string &out) {
+  PetscMPIInt rank;
+  int status = 0;
+  PetscFunctionBeginUser;
+  std::string cmd = std::string("PYTHONPATH='") + LBFE_SOURCE_DIR + "/python' '" + LBFE_PYTHON + "' -m lbfe.meshes";
+  for (const auto &a : args) cmd += " '" + a + "'";
+  cmd += " -o '" + out + "'";
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  if (rank == 0) status = std::system((cmd + " > '" + out + ".log' 2>&1").c_str());
+  PetscCallMPI(MPI_Bcast(&status, 1, MPI_INT, 0, comm));
+  PetscCheck(status == 0, comm, PETSC_ERR_LIB, "mesh generation failed (status %d): %s; see %s.log", status,
+             cmd.c_str(), out.c_str());
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CountTagged(DM dm, PetscInt dim, PetscInt tag, PetscInt *count) {
+  DMLabel label;
+  PetscInt n = 0;
+  PetscFunctionBeginUser;
+  PetscCall(DMGetLabel(dm, dim == 3 ? kCellSets : kFaceSets, &label));
+  if (label) PetscCall(DMLabelGetStratumSize(label, tag, &n));
+  PetscCallMPI(MPI_Allreduce(&n, count, 1, MPIU_INT, MPI_SUM, PetscObjectComm((PetscObject)dm)));
+  PetscFunctionReturn(0);
+}
+
+// The tags present in a label, for error messages (collective).
+static PetscErrorCode PresentTags(DM dm, const char *name, std::string *out) {
+  DMLabel label;
+  PetscInt n = 0;
+  std::set<PetscInt> tags;
+  PetscFunctionBeginUser;
+  PetscCall(DMGetLabel(dm, name, &label));
+  if (label) {
+    IS values;
+    const PetscInt *v;
+    PetscCall(DMLabelGetValueIS(label, &values));
+    PetscCall(ISGetLocalSize(values, &n));
+    PetscCall(ISGetIndices(values, &v));
+    tags.insert(v, v + n);
+    PetscCall(ISRestoreIndices(values, &v));
+    PetscCall(ISDestroy(&values));
+  }
+  std::ostringstream s;
+  for (PetscInt t : tags) s << (s.tellp() > 0 ? ", " : "") << t;
+  *out = tags.empty() ? std::string("none") : s.str();
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode LoadMesh(MPI_Comm comm, const std::string &path, const std::vector<PhysicalGroup> &required,
+                        Partitioner partitioner, DM *dm) {
+  PetscInt dim, cstart, cend, bad = 0, nbad = 0;
+  PetscFunctionBeginUser;
+  // 1. The file: present, an MSH version PETSc reads, complete.
+  PetscCall(CheckOnRankZero(comm, path));
+  // 2. Parse on rank 0, interpolated (faces exist, so Face Sets are filled).
+  PetscCall(DMPlexCreateGmshFromFile(comm, path.c_str(), PETSC_TRUE, dm));
+  PetscCall(PetscObjectSetName((PetscObject)*dm, "solid"));
+  PetscCall(DMGetDimension(*dm, &dim));
+  PetscCheck(dim == 3, comm, PETSC_ERR_ARG_WRONG, "mesh file '%s' is %" PetscInt_FMT "-D; the solid needs a 3-D tetrahedral mesh",
+             path.c_str(), dim);
+  PetscCall(DMPlexGetHeightStratum(*dm, 0, &cstart, &cend));
+  for (PetscInt c = cstart; c < cend; ++c) {
+    DMPolytopeType ct;
+    PetscCall(DMPlexGetCellType(*dm, c, &ct));
+    if (ct != DM_POLYTOPE_TETRAHEDRON) ++bad;
+  }
+  PetscCallMPI(MPI_Allreduce(&bad, &nbad, 1, MPIU_INT, MPI_SUM, comm));
+  PetscCheck(nbad == 0, comm, PETSC_ERR_ARG_WRONG,
+             "mesh file '%s' has %" PetscInt_FMT " cells that are not linear tetrahedra; mesh with 3-D simplices, order 1",
+             path.c_str(), nbad);
+  // 3. The physical groups the caller needs.
+  std::string missing;
+  for (const auto &g : required) {
+    PetscInt n;
+    PetscCall(CountTagged(*dm, g.dim, g.tag, &n));
+    if (n == 0)
+      missing += (missing.empty() ? "" : ", ") + g.name + " (" + std::to_string(g.dim) + "-D tag " +
+                 std::to_string(g.tag) + ")";
+  }
+  if (!missing.empty()) {
+    std::string cells, faces;
+    PetscCall(PresentTags(*dm, kCellSets, &cells));
+    PetscCall(PresentTags(*dm, kFaceSets, &faces));
+    SETERRQ(comm, PETSC_ERR_ARG_WRONG,
+            "mesh file '%s' lacks the physical group(s) %s; it has 3-D tags {%s} and 2-D tags {%s}. "
+            "Generate it with python -m lbfe.meshes",
+            path.c_str(), missing.c_str(), cells.c_str(), faces.c_str());
+  }
+  // 4. Partition and distribute.
+  PetscCall(DistributeMesh(dm, partitioner));
+  PetscFunctionReturn(0);
+}
+
+// METIS k-way partition of the cell dual graph (cells adjacent through faces), handed to DMPlex by
+// a shell partitioner: Debian's PETSc is built without METIS/ParMETIS. Deterministic for a given mesh.
+static PetscErrorCode SetMetisPartition(DM dm, PetscPartitioner part) {
+  MPI_Comm comm = PetscObjectComm((PetscObject)dm);
+  PetscMPIInt size;
+  PetscInt nv = 0, *offsets = nullptr, *adjacency = nullptr;
+  IS numbering;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  // Collective: every rank must build its share of the graph (all cells sit on rank 0).
+  PetscCall(DMPlexCreatePartitionerGraph(dm, 0, &nv, &offsets, &adjacency, &numbering));
+  std::vector<PetscInt> sizes(size, 0), points;
+  if (nv > 0) {
+    std::vector<idx_t> xadj(offsets, offsets + nv + 1), adj(adjacency, adjacency + offsets[nv]), where(nv, 0);
+    idx_t n = (idx_t)nv, ncon = 1, nparts = (idx_t)size, objval = 0;
+    idx_t options[METIS_NOPTIONS];
+    METIS_SetDefaultOptions(options);
+    options[METIS_OPTION_NUMBERING] = 0;
+    if (nparts > 1) {
+      const int status = METIS_PartGraphKway(&n, &ncon, xadj.data(), adj.data(), nullptr, nullptr, nullptr, &nparts,
+                                             nullptr, nullptr, options, &objval, where.data());
+      PetscCheck(status == METIS_OK, PETSC_COMM_SELF, PETSC_ERR_LIB, "METIS_PartGraphKway failed (status %d) on %" PetscInt_FMT
+                 " cells into %d parts", status, nv, size);
+    }
+    for (PetscInt p = 0; p < size; ++p)
+      for (PetscInt c = 0; c < nv; ++c)
+        if (where[c] == p) {
+          points.push_back(c);
+          ++sizes[p];
+        }
+  }
+  PetscCall(PetscFree(offsets));
+  PetscCall(PetscFree(adjacency));
+  PetscCall(ISDestroy(&numbering));
+  PetscCall(PetscPartitionerSetType(part, PETSCPARTITIONERSHELL));
+  PetscCall(PetscPartitionerShellSetPartition(part, size, sizes.data(), points.data()));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DistributeMesh(DM *dm, Partitioner partitioner) {
+  MPI_Comm comm = PetscObjectComm((PetscObject)*dm);
+  PetscMPIInt size;
+  PetscPartitioner part;
+  DM dist = nullptr;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  if (size == 1) PetscFunctionReturn(0);
+  PetscCall(DMPlexGetPartitioner(*dm, &part));
+  if (partitioner == Partitioner::Metis) PetscCall(SetMetisPartition(*dm, part));
+  else PetscCall(PetscPartitionerSetType(part, PETSCPARTITIONERPTSCOTCH));
+  PetscCall(DMPlexDistribute(*dm, 0, nullptr, &dist));
+  if (dist) {
+    PetscCall(DMDestroy(dm));
+    *dm = dist;
+    PetscCall(PetscObjectSetName((PetscObject)*dm, "solid"));
+  }
+  PetscFunctionReturn(0);
+}
+
+}  // namespace lbfe::fem

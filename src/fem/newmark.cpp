@@ -1,0 +1,345 @@
+#include "fem/newmark.h"
+
+#include <cmath>
+
+namespace lbfe::fem {
+
+TimeIntegrator::TimeIntegrator(ElasticSolid &solid, const NewmarkParameters &p, Vec load)
+    : solid_(solid), p_(p), load_(load) {}
+
+TimeIntegrator::~TimeIntegrator() {
+  (void)VecDestroy(&u_);
+  (void)VecDestroy(&v_);
+  (void)VecDestroy(&a_);
+  (void)VecDestroy(&work_);
+  (void)VecDestroy(&work2_);
+}
+
+PetscErrorCode TimeIntegrator::Energies(PetscReal *kinetic, PetscReal *strain) const {
+  PetscFunctionBeginUser;
+  PetscCall(solid_.KineticEnergy(v_, kinetic));
+  PetscCall(solid_.StrainEnergy(u_, strain));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode TimeIntegrator::CurrentForce(Vec F) const {
+  PetscFunctionBeginUser;
+  Vec ext = solid_.ExternalForce();
+  // Forces added from any rank (SolidSurface::AddNodalForces) reach their owners here.
+  PetscCall(VecAssemblyBegin(ext));
+  PetscCall(VecAssemblyEnd(ext));
+  PetscCall(VecCopy(ext, F));
+  if (load_) PetscCall(VecAXPY(F, 1.0, load_));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode TimeIntegrator::ClearExternalForce() const {
+  PetscFunctionBeginUser;
+  PetscCall(VecZeroEntries(solid_.ExternalForce()));
+  PetscFunctionReturn(0);
+}
+
+namespace {
+
+PetscErrorCode CheckFinite(Vec u, const char *what, PetscInt step) {
+  PetscReal n;
+  PetscFunctionBeginUser;
+  PetscCall(VecNorm(u, NORM_INFINITY, &n));
+  PetscCheck(std::isfinite(n), PetscObjectComm((PetscObject)u), PETSC_ERR_FP,
+             "FE %s is not finite at step %" PetscInt_FMT "; the time step is too large or the solve failed", what, step);
+  PetscFunctionReturn(0);
+}
+
+// Newmark, displacement form (Bathe, Finite Element Procedures, Table 9.3):
+//   K_eff u_{n+1} = F_{n+1} + M (a0 u_n + a2 v_n + a3 a_n) + C (a1 u_n + a4 v_n + a5 a_n),
+//   a_{n+1} = a0 (u_{n+1} - u_n) - a2 v_n - a3 a_n,  v_{n+1} = v_n + Δt [(1-γ) a_n + γ a_{n+1}],
+//   a0 = 1/(βΔt²), a1 = γ/(βΔt), a2 = 1/(βΔt), a3 = 1/(2β) - 1, a4 = γ/β - 1, a5 = Δt (γ/β - 2)/2.
+class NewmarkIntegrator : public TimeIntegrator {
+ public:
+  NewmarkIntegrator(ElasticSolid &solid, const NewmarkParameters &p, Vec load) : TimeIntegrator(solid, p, load) {}
+  ~NewmarkIntegrator() override {
+    (void)KSPDestroy(&ksp_);
+    (void)MatDestroy(&Keff_);
+    (void)VecDestroy(&rhs_);
+    (void)VecDestroy(&uold_);
+  }
+
+  PetscErrorCode Setup() {
+    const PetscReal b = p_.beta, g = p_.gamma, dt = p_.dt;
+    PetscFunctionBeginUser;
+    c_[0] = 1 / (b * dt * dt);
+    c_[1] = g / (b * dt);
+    c_[2] = 1 / (b * dt);
+    c_[3] = 1 / (2 * b) - 1;
+    c_[4] = g / b - 1;
+    c_[5] = dt * (g / b - 2) / 2;
+    // K_eff = (1 + a1 b) K + (a0 + a1 a) M with C = a M + b K: once, for every step.
+    PetscCall(MatDuplicate(solid_.Stiffness(), MAT_COPY_VALUES, &Keff_));
+    PetscCall(MatScale(Keff_, 1 + c_[1] * p_.rayleigh_stiffness));
+    PetscCall(MatAXPY(Keff_, c_[0] + c_[1] * p_.rayleigh_mass, solid_.Mass(), SAME_NONZERO_PATTERN));
+    PetscCall(solid_.ConstrainOperator(Keff_));
+    PetscCall(solid_.CreateSolver(Keff_, 1e-10, "fem_", &ksp_));
+    // An iterative solve starts from u_n (close to u_{n+1}); a direct one (preonly) takes none.
+    PetscBool direct;
+    PetscCall(PetscObjectTypeCompare((PetscObject)ksp_, KSPPREONLY, &direct));
+    if (!direct) PetscCall(KSPSetInitialGuessNonzero(ksp_, PETSC_TRUE));
+    PetscCall(solid_.CreateVector(&rhs_));
+    PetscCall(solid_.CreateVector(&uold_));
+    PetscFunctionReturn(0);
+  }
+
+  PetscErrorCode Initialize(Vec u0, Vec v0) override {
+    Mat Mc;
+    KSP mksp;
+    PC pc;
+    KSPConvergedReason reason;
+    PetscFunctionBeginUser;
+    PetscCall(InitialState(u0, v0));
+    // a(0) = M⁻¹ (F - C v - K u) on the free dofs (consistent mass: CG + Jacobi converges in a few
+    // dozen iterations, the mass matrix being well conditioned).
+    PetscCall(CurrentForce(rhs_));
+    PetscCall(MatMult(solid_.Stiffness(), u_, work_));
+    PetscCall(VecAXPY(rhs_, -1.0, work_));
+    PetscCall(AddDampingForce(v_, -1.0, rhs_));
+    PetscCall(solid_.ZeroConstrained(rhs_));
+    PetscCall(MatDuplicate(solid_.Mass(), MAT_COPY_VALUES, &Mc));
+    PetscCall(solid_.ConstrainOperator(Mc));
+    PetscCall(KSPCreate(solid_.Comm(), &mksp));
+    PetscCall(KSPSetOptionsPrefix(mksp, "fem_mass_"));
+    PetscCall(KSPSetOperators(mksp, Mc, Mc));
+    PetscCall(KSPSetType(mksp, KSPCG));
+    PetscCall(KSPGetPC(mksp, &pc));
+    PetscCall(PCSetType(pc, PCJACOBI));
+    PetscCall(KSPSetTolerances(mksp, 1e-13, 0.0, PETSC_DEFAULT, 2000));
+    PetscCall(KSPSetFromOptions(mksp));
+    PetscCall(KSPSolve(mksp, rhs_, a_));
+    PetscCall(KSPGetConvergedReason(mksp, &reason));
+    PetscCheck(reason > 0, solid_.Comm(), PETSC_ERR_NOT_CONVERGED, "initial acceleration solve (M a = F - K u) did not converge: %s",
+               KSPConvergedReasons[reason]);
+    PetscCall(KSPDestroy(&mksp));
+    PetscCall(MatDestroy(&Mc));
+    PetscCall(ClearExternalForce());
+    PetscFunctionReturn(0);
+  }
+
+  PetscErrorCode Step() override {
+    KSPConvergedReason reason;
+    PetscFunctionBeginUser;
+    PetscCall(CurrentForce(rhs_));
+    // M (a0 u + a2 v + a3 a)
+    PetscCall(VecAXPBYPCZ(work_, c_[0], c_[2], 0.0, u_, v_));
+    PetscCall(VecAXPY(work_, c_[3], a_));
+    PetscCall(MatMultAdd(solid_.Mass(), work_, rhs_, rhs_));
+    // C (a1 u + a4 v + a5 a)
+    if (p_.rayleigh_mass != 0 || p_.rayleigh_stiffness != 0) {
+      PetscCall(VecAXPBYPCZ(work_, c_[1], c_[4], 0.0, u_, v_));
+      PetscCall(VecAXPY(work_, c_[5], a_));
+      PetscCall(AddDampingForce(work_, 1.0, rhs_));
+    }
+    PetscCall(solid_.SetConstrained(rhs_, u_));
+    PetscCall(VecCopy(u_, uold_));
+    PetscCall(KSPSolve(ksp_, rhs_, u_));
+    PetscCall(KSPGetConvergedReason(ksp_, &reason));
+    PetscCheck(reason > 0, solid_.Comm(), PETSC_ERR_NOT_CONVERGED, "Newmark step %" PetscInt_FMT " solve did not converge: %s",
+               steps_ + 1, KSPConvergedReasons[reason]);
+    // a_{n+1} into work_, then v and a.
+    PetscCall(VecWAXPY(work_, -1.0, uold_, u_));
+    PetscCall(VecScale(work_, c_[0]));
+    PetscCall(VecAXPBYPCZ(work_, -c_[2], -c_[3], 1.0, v_, a_));
+    PetscCall(solid_.ZeroConstrained(work_));
+    PetscCall(VecAXPBYPCZ(v_, p_.dt * (1 - p_.gamma), p_.dt * p_.gamma, 1.0, a_, work_));
+    PetscCall(VecCopy(work_, a_));
+    PetscCall(ClearExternalForce());
+    ++steps_;
+    time_ += p_.dt;
+    if (steps_ % 100 == 0) PetscCall(CheckFinite(u_, "displacement", steps_));
+    PetscFunctionReturn(0);
+  }
+
+ private:
+  PetscErrorCode InitialState(Vec u0, Vec v0) {
+    PetscFunctionBeginUser;
+    PetscCall(solid_.CreateVector(&u_));
+    PetscCall(solid_.CreateVector(&v_));
+    PetscCall(solid_.CreateVector(&a_));
+    PetscCall(solid_.CreateVector(&work_));
+    PetscCall(solid_.CreateVector(&work2_));
+    if (u0) PetscCall(VecCopy(u0, u_));
+    if (v0) PetscCall(VecCopy(v0, v_));
+    PetscCall(solid_.ZeroConstrained(v_));
+    PetscFunctionReturn(0);
+  }
+  // out += s C x, C = a M + b K.
+  PetscErrorCode AddDampingForce(Vec x, PetscReal s, Vec out) {
+    PetscFunctionBeginUser;
+    if (p_.rayleigh_mass != 0) {
+      PetscCall(MatMult(solid_.Mass(), x, work2_));
+      PetscCall(VecAXPY(out, s * p_.rayleigh_mass, work2_));
+    }
+    if (p_.rayleigh_stiffness != 0) {
+      PetscCall(MatMult(solid_.Stiffness(), x, work2_));
+      PetscCall(VecAXPY(out, s * p_.rayleigh_stiffness, work2_));
+    }
+    PetscFunctionReturn(0);
+  }
+
+  PetscReal c_[6] = {0, 0, 0, 0, 0, 0};
+  Mat Keff_ = nullptr;
+  KSP ksp_ = nullptr;
+  Vec rhs_ = nullptr, uold_ = nullptr;
+};
+
+// Central difference (β = 0) with the lumped mass M_L and mass-proportional damping a M_L:
+//   u_{n+1} = u_n + Δt v_n + ½Δt² a_n,  ṽ = v_n + (1-γ)Δt a_n,
+//   (1 + γΔt a) M_L a_{n+1} = F_{n+1} - K u_{n+1} - a M_L ṽ,  v_{n+1} = ṽ + γΔt a_{n+1}.
+class CentralDifferenceIntegrator : public TimeIntegrator {
+ public:
+  CentralDifferenceIntegrator(ElasticSolid &solid, const NewmarkParameters &p, Vec load)
+      : TimeIntegrator(solid, p, load) {}
+  ~CentralDifferenceIntegrator() override { (void)VecDestroy(&inv_mass_); }
+
+  PetscErrorCode Setup(PetscReal dt_crit) {
+    PetscFunctionBeginUser;
+    dt_crit_ = dt_crit;
+    PetscCall(solid_.CreateVector(&inv_mass_));
+    PetscCall(VecCopy(solid_.LumpedMass(), inv_mass_));
+    PetscCall(VecReciprocal(inv_mass_));
+    PetscCall(solid_.ZeroConstrained(inv_mass_));
+    PetscFunctionReturn(0);
+  }
+
+  PetscErrorCode Initialize(Vec u0, Vec v0) override {
+    PetscFunctionBeginUser;
+    PetscCall(solid_.CreateVector(&u_));
+    PetscCall(solid_.CreateVector(&v_));
+    PetscCall(solid_.CreateVector(&a_));
+    PetscCall(solid_.CreateVector(&work_));
+    PetscCall(solid_.CreateVector(&work2_));
+    if (u0) PetscCall(VecCopy(u0, u_));
+    if (v0) PetscCall(VecCopy(v0, v_));
+    PetscCall(solid_.ZeroConstrained(v_));
+    PetscCall(Accelerations(v_));
+    PetscCall(ClearExternalForce());
+    PetscFunctionReturn(0);
+  }
+
+  PetscErrorCode Step() override {
+    PetscFunctionBeginUser;
+    const PetscReal dt = p_.dt;
+    PetscCall(VecAXPBYPCZ(u_, dt, 0.5 * dt * dt, 1.0, v_, a_));
+    PetscCall(VecAXPY(v_, (1 - p_.gamma) * dt, a_));
+    PetscCall(Accelerations(v_));
+    PetscCall(VecAXPY(v_, p_.gamma * dt, a_));
+    ++steps_;
+    time_ += dt;
+    // Instability grows geometrically: watch the energy every 20 steps.
+    if (steps_ % 20 == 0) {
+      PetscReal ek, es;
+      PetscCall(CheckFinite(u_, "displacement", steps_));
+      PetscCall(Energies(&ek, &es));
+      const PetscReal e = ek + es;
+      PetscCheck(!(emax_ > 0 && e > 100 * emax_), solid_.Comm(), PETSC_ERR_FP,
+                 "central difference unstable at step %" PetscInt_FMT ": the energy grew %.3g-fold in 20 steps "
+                 "(dt = %g s, estimated critical dt = %g s); reduce the time step or use -newmark_beta 0.25",
+                 steps_, (double)(e / emax_), (double)dt, (double)dt_crit_);
+      emax_ = PetscMax(emax_, e);
+    }
+    PetscFunctionReturn(0);
+  }
+
+ private:
+  // a = (F - K u - a_R M_L ṽ) / ((1 + γΔt a_R) M_L), zero on constrained dofs.
+  PetscErrorCode Accelerations(Vec vtilde) {
+    PetscFunctionBeginUser;
+    PetscCall(CurrentForce(work_));
+    PetscCall(MatMult(solid_.Stiffness(), u_, work2_));
+    PetscCall(VecAXPY(work_, -1.0, work2_));
+    if (p_.rayleigh_mass != 0) {
+      PetscCall(VecPointwiseMult(work2_, solid_.LumpedMass(), vtilde));
+      PetscCall(VecAXPY(work_, -p_.rayleigh_mass, work2_));
+    }
+    PetscCall(VecPointwiseMult(a_, work_, inv_mass_));
+    PetscCall(VecScale(a_, 1.0 / (1 + p_.gamma * p_.dt * p_.rayleigh_mass)));
+    PetscCall(ClearExternalForce());
+    PetscFunctionReturn(0);
+  }
+
+  Vec inv_mass_ = nullptr;
+  PetscReal dt_crit_ = 0, emax_ = 0;
+};
+
+}  // namespace
+
+PetscErrorCode EstimateMaxFrequency(const ElasticSolid &solid, PetscReal *omega_max) {
+  Vec x, y, isqrt;
+  PetscRandom rnd;
+  PetscReal lambda = 0;
+  PetscFunctionBeginUser;
+  PetscCall(solid.CreateVector(&x));
+  PetscCall(solid.CreateVector(&y));
+  PetscCall(solid.CreateVector(&isqrt));
+  PetscCall(VecCopy(solid.LumpedMass(), isqrt));
+  PetscCall(VecSqrtAbs(isqrt));
+  PetscCall(VecReciprocal(isqrt));
+  PetscCall(PetscRandomCreate(solid.Comm(), &rnd));
+  PetscCall(PetscRandomSetSeed(rnd, 20260101));
+  PetscCall(PetscRandomSeed(rnd));
+  PetscCall(VecSetRandom(x, rnd));
+  PetscCall(PetscRandomDestroy(&rnd));
+  PetscCall(solid.ZeroConstrained(x));
+  PetscCall(VecNormalize(x, nullptr));
+  for (int it = 0; it < 500; ++it) {
+    PetscCall(VecPointwiseMult(y, x, isqrt));
+    PetscCall(MatMult(solid.Stiffness(), y, x));
+    PetscCall(VecPointwiseMult(x, x, isqrt));
+    PetscCall(solid.ZeroConstrained(x));
+    PetscReal nrm;
+    PetscCall(VecNorm(x, NORM_2, &nrm));
+    // With x_k normalised, ‖S x_k‖ → λ_max from below for symmetric positive S.
+    const PetscReal next = nrm;
+    PetscCall(VecScale(x, 1.0 / nrm));
+    const bool done = it > 20 && std::abs(next - lambda) < 1e-7 * next;
+    lambda = next;
+    if (done) break;
+  }
+  *omega_max = std::sqrt(lambda);
+  PetscCall(VecDestroy(&x));
+  PetscCall(VecDestroy(&y));
+  PetscCall(VecDestroy(&isqrt));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CreateIntegrator(ElasticSolid &solid, const NewmarkParameters &p, Vec load,
+                                std::unique_ptr<TimeIntegrator> *integrator) {
+  MPI_Comm comm = solid.Comm();
+  PetscFunctionBeginUser;
+  PetscCheck(p.dt > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "time step dt = %g must be positive", (double)p.dt);
+  PetscCheck(p.gamma >= 0.5, comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "Newmark gamma = %g < 1/2 amplifies every mode (unstable); use gamma >= 0.5", (double)p.gamma);
+  if (p.beta > 0) {
+    auto nm = std::make_unique<NewmarkIntegrator>(solid, p, load);
+    PetscCall(nm->Setup());
+    *integrator = std::move(nm);
+    PetscFunctionReturn(0);
+  }
+  PetscCheck(p.rayleigh_stiffness == 0, comm, PETSC_ERR_ARG_WRONG,
+             "central difference (beta = 0) takes mass-proportional damping only; stiffness damping b = %g is not "
+             "explicit. Set it to 0 or use beta > 0",
+             (double)p.rayleigh_stiffness);
+  PetscReal omega;
+  PetscCall(EstimateMaxFrequency(solid, &omega));
+  // Central difference: stable for Δt ω_max < 2 (undamped); γ > ½ lowers the limit further.
+  const PetscReal dt_crit = 2.0 / omega;
+  PetscCall(PetscPrintf(comm, "FE central difference: estimated omega_max = %g rad/s, critical dt = %g s, dt = %g s\n",
+                        (double)omega, (double)dt_crit, (double)p.dt));
+  PetscCheck(p.dt < dt_crit, comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "central difference (beta = 0) with dt = %g s is beyond its critical time step %g s (2/omega_max, "
+             "omega_max = %g rad/s); it would blow up. Use dt < %g s or an implicit Newmark (beta = 0.25)",
+             (double)p.dt, (double)dt_crit, (double)omega, (double)dt_crit);
+  auto cd = std::make_unique<CentralDifferenceIntegrator>(solid, p, load);
+  PetscCall(cd->Setup(dt_crit));
+  *integrator = std::move(cd);
+  PetscFunctionReturn(0);
+}
+
+}  // namespace lbfe::fem
