@@ -31,14 +31,14 @@ PetscErrorCode LatticeBodyIndex(MPI_Comm comm, const Assembly &assembly, std::ar
   body->assign(static_cast<size_t>(n[0]) * n[1] * n[2], -1);
   if (body->empty()) PetscFunctionReturn(0);
   const Point &L = assembly.Length();
-  std::array<std::vector<int>, 3> shifts;
   for (size_t b = 0; b < assembly.Size(); ++b) {
     const Box &box = assembly.BodyBounds(b);
     const Shape &shape = assembly.Body(b);
+    ShiftRange shifts[3];
     bool empty = false;
     for (int a = 0; a < 3 && !empty; ++a) {
-      ImageShifts(lo[a] + 0.5, lo[a] + n[a] - 0.5, box.lo[a], box.hi[a], L[a], assembly.Periodic()[a], &shifts[a]);
-      empty = shifts[a].empty();
+      shifts[a] = ImageShifts(lo[a] + 0.5, lo[a] + n[a] - 0.5, box.lo[a], box.hi[a], L[a], assembly.Periodic()[a]);
+      empty = shifts[a].lo > shifts[a].hi;
     }
     if (empty) continue;
     // Node range along axis a for image k: x = i + 1/2 with x + k L inside [box.lo, box.hi].
@@ -49,13 +49,13 @@ PetscErrorCode LatticeBodyIndex(MPI_Comm comm, const Assembly &assembly, std::ar
       *i0 = static_cast<PetscInt>(first);
       *i1 = static_cast<PetscInt>(last);
     };
-    for (int kz : shifts[2]) {
+    for (int kz = shifts[2].lo; kz <= shifts[2].hi; ++kz) {
       PetscInt k0, k1;
       range(2, kz, &k0, &k1);
-      for (int ky : shifts[1]) {
+      for (int ky = shifts[1].lo; ky <= shifts[1].hi; ++ky) {
         PetscInt j0, j1;
         range(1, ky, &j0, &j1);
-        for (int kx : shifts[0]) {
+        for (int kx = shifts[0].lo; kx <= shifts[0].hi; ++kx) {
           PetscInt i0, i1;
           range(0, kx, &i0, &i1);
           for (PetscInt k = k0; k <= k1; ++k)

@@ -105,32 +105,95 @@ std::string HalfSpace::Describe() const {
   return "half-space through " + Str(origin_) + " with outward normal " + Str(normal_);
 }
 
-void ImageShifts(double p_lo, double p_hi, double lo, double hi, double length, bool periodic,
-                 std::vector<int> *k) {
-  k->clear();
+ShiftRange ImageShifts(double p_lo, double p_hi, double lo, double hi, double length, bool periodic) {
   const double tol = kSurfaceTolerance;
   if (!periodic || !std::isfinite(lo) || !std::isfinite(hi)) {
-    if (p_hi >= lo - tol && p_lo <= hi + tol) k->push_back(0);
-    return;
+    if (p_hi >= lo - tol && p_lo <= hi + tol) return {0, 0};
+    return {};
   }
   // q = p + k L must meet [lo, hi].
-  const int k_lo = static_cast<int>(std::ceil((lo - tol - p_hi) / length));
-  const int k_hi = static_cast<int>(std::floor((hi + tol - p_lo) / length));
-  for (int i = k_lo; i <= k_hi; ++i) k->push_back(i);
+  return {static_cast<int>(std::ceil((lo - tol - p_hi) / length)),
+          static_cast<int>(std::floor((hi + tol - p_lo) / length))};
+}
+
+namespace {
+
+// Bins of about 4 lattice units, at most 64 per axis.
+int BinCount(double length) {
+  if (!(length > 0) || !std::isfinite(length)) return 1;
+  return std::clamp(static_cast<int>(std::lround(length / 4.0)), 1, 64);
+}
+
+}  // namespace
+
+Assembly::Assembly(Point length, std::array<bool, 3> periodic) : length_(length), periodic_(periodic) {
+  for (int a = 0; a < 3; ++a) bins_[a] = BinCount(length[a]);
+  grid_.resize(static_cast<size_t>(bins_[0]) * bins_[1] * bins_[2]);
+}
+
+void Assembly::Add(std::unique_ptr<Shape> body) {
+  const int index = static_cast<int>(bodies_.size());
+  const Box box = body->Bounds();
+  bounds_.push_back(box);
+  bodies_.push_back(std::move(body));
+  // Each image of the body meeting the domain goes into the bins its bounds overlap.
+  ShiftRange k[3];
+  for (int a = 0; a < 3; ++a) {
+    k[a] = ImageShifts(0.0, length_[a], box.lo[a], box.hi[a], length_[a], periodic_[a]);
+    if (k[a].lo > k[a].hi) return;
+  }
+  auto bins = [&](int a, int shift, int *b0, int *b1) {
+    const double w = length_[a] / bins_[a];
+    const double lo = box.lo[a] - shift * length_[a] - kSurfaceTolerance;
+    const double hi = box.hi[a] - shift * length_[a] + kSurfaceTolerance;
+    *b0 = std::isfinite(lo) ? std::max(0, static_cast<int>(std::floor(lo / w))) : 0;
+    *b1 = std::isfinite(hi) ? std::min(bins_[a] - 1, static_cast<int>(std::floor(hi / w))) : bins_[a] - 1;
+  };
+  for (int kz = k[2].lo; kz <= k[2].hi; ++kz)
+    for (int ky = k[1].lo; ky <= k[1].hi; ++ky)
+      for (int kx = k[0].lo; kx <= k[0].hi; ++kx) {
+        int b[3][2];
+        bins(0, kx, &b[0][0], &b[0][1]);
+        bins(1, ky, &b[1][0], &b[1][1]);
+        bins(2, kz, &b[2][0], &b[2][1]);
+        for (int z = b[2][0]; z <= b[2][1]; ++z)
+          for (int y = b[1][0]; y <= b[1][1]; ++y)
+            for (int x = b[0][0]; x <= b[0][1]; ++x) grid_[Bin({x, y, z})].push_back({index, {kx, ky, kz}});
+      }
 }
 
 int Assembly::BodyAt(const Point &p) const {
-  std::array<std::vector<int>, 3> shifts;
+  // Wrap p into the domain on periodic axes; outside it on a walled axis, test every body.
+  Point w = p;
+  std::array<int, 3> wrap{0, 0, 0}, bin;
+  for (int a = 0; a < 3; ++a) {
+    if (periodic_[a]) {
+      wrap[a] = static_cast<int>(std::floor(p[a] / length_[a]));
+      w[a] = p[a] - wrap[a] * length_[a];
+    } else if (p[a] < 0 || p[a] > length_[a]) {
+      return BodyAtByBounds(p);
+    }
+    bin[a] = std::clamp(static_cast<int>(std::floor(w[a] * bins_[a] / length_[a])), 0, bins_[a] - 1);
+  }
+  for (const Candidate &c : grid_[Bin(bin)]) {
+    const Point q{w[0] + c.shift[0] * length_[0], w[1] + c.shift[1] * length_[1], w[2] + c.shift[2] * length_[2]};
+    if (bodies_[c.body]->Contains(q)) return c.body;
+  }
+  return -1;
+}
+
+int Assembly::BodyAtByBounds(const Point &p) const {
   for (size_t b = 0; b < bodies_.size(); ++b) {
+    ShiftRange k[3];
     bool empty = false;
     for (int a = 0; a < 3 && !empty; ++a) {
-      ImageShifts(p[a], p[a], bounds_[b].lo[a], bounds_[b].hi[a], length_[a], periodic_[a], &shifts[a]);
-      empty = shifts[a].empty();
+      k[a] = ImageShifts(p[a], p[a], bounds_[b].lo[a], bounds_[b].hi[a], length_[a], periodic_[a]);
+      empty = k[a].lo > k[a].hi;
     }
     if (empty) continue;
-    for (int kx : shifts[0])
-      for (int ky : shifts[1])
-        for (int kz : shifts[2]) {
+    for (int kx = k[0].lo; kx <= k[0].hi; ++kx)
+      for (int ky = k[1].lo; ky <= k[1].hi; ++ky)
+        for (int kz = k[2].lo; kz <= k[2].hi; ++kz) {
           const Point q{p[0] + kx * length_[0], p[1] + ky * length_[1], p[2] + kz * length_[2]};
           if (bodies_[b]->Contains(q)) return static_cast<int>(b);
         }

@@ -86,14 +86,13 @@ class HalfSpace final : public Shape {
 };
 
 // A set of solid bodies in a domain [0, L] with optional periodicity per axis. Periodic axes wrap
-// point queries, so a body crossing the cell boundary is solid on both sides.
+// point queries, so a body crossing the cell boundary is solid on both sides. BodyAt looks only at
+// the bodies (and periodic images) whose bounds meet the query's bin of a uniform grid over the
+// domain, so a query costs O(bodies nearby), not O(all bodies).
 class Assembly {
  public:
-  Assembly(Point length, std::array<bool, 3> periodic) : length_(length), periodic_(periodic) {}
-  void Add(std::unique_ptr<Shape> body) {
-    bounds_.push_back(body->Bounds());
-    bodies_.push_back(std::move(body));
-  }
+  Assembly(Point length, std::array<bool, 3> periodic);
+  void Add(std::unique_ptr<Shape> body);
   // Index of the body containing p, or -1 for fluid (periodic images included). Where bodies
   // touch or overlap, the lowest index wins, so a point is never counted twice.
   int BodyAt(const Point &p) const;
@@ -107,14 +106,28 @@ class Assembly {
   std::string Describe() const;
 
  private:
+  // A body, or one periodic image of it (q = p + shift * L), that may contain points of a bin.
+  struct Candidate {
+    int body;
+    std::array<int, 3> shift;
+  };
+  int BodyAtByBounds(const Point &p) const;
+  size_t Bin(const std::array<int, 3> &b) const { return b[0] + bins_[0] * (b[1] + static_cast<size_t>(bins_[1]) * b[2]); }
+
   Point length_;
   std::array<bool, 3> periodic_;
   std::vector<std::unique_ptr<Shape>> bodies_;
   std::vector<Box> bounds_;
+  std::array<int, 3> bins_;
+  std::vector<std::vector<Candidate>> grid_;
 };
 
-// The periodic image shifts k (point image q = p + k L along one axis) for which q may lie in
-// [lo, hi]: k = 0 only on a non-periodic axis or an unbounded extent.
-void ImageShifts(double p_lo, double p_hi, double lo, double hi, double length, bool periodic, std::vector<int> *k);
+// The periodic image shifts k = lo .. hi (empty when lo > hi) for which a point image q = p + k L
+// along one axis, p in [p_lo, p_hi], may meet [lo, hi]: at most k = 0 on a non-periodic axis or an
+// unbounded extent.
+struct ShiftRange {
+  int lo = 0, hi = -1;
+};
+ShiftRange ImageShifts(double p_lo, double p_hi, double lo, double hi, double length, bool periodic);
 
 }  // namespace lbfe::geom

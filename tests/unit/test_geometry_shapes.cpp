@@ -116,6 +116,40 @@ TEST(GeometryLattice, NodeIndexMatchesBodyAtEverywhereIncludingGhosts) {
   EXPECT_EQ(mismatches, 0u);
 }
 
+// BodyAt (binned) against a direct search of every body over images k = -3 .. 3, for a mixed
+// assembly of overlapping spheres and tilted finite cylinders, including points outside the domain.
+TEST(GeometryAssembly, BinnedBodyAtEqualsDirectSearch) {
+  Assembly a({23, 17, 12}, {true, true, false});
+  unsigned state = 12345;
+  auto uniform = [&state](double lo, double hi) {
+    state = state * 1664525u + 1013904223u;
+    return lo + (hi - lo) * (state >> 8) / double(1u << 24);
+  };
+  for (int b = 0; b < 30; ++b) {
+    const Point c{uniform(-2, 25), uniform(-2, 19), uniform(0, 12)};
+    if (b % 2)
+      a.Add(std::make_unique<Sphere>(c, uniform(0.5, 4)));
+    else
+      a.Add(std::make_unique<Cylinder>(c, Point{uniform(-1, 1), uniform(-1, 1), uniform(-1, 1)}, uniform(0.5, 2),
+                                       uniform(1, 30)));
+  }
+  a.Add(std::make_unique<lbfe::geom::HalfSpace>(Point{0, 0, 1}, Point{0, 0, 1}));
+  size_t differ = 0, solid = 0;
+  for (int n = 0; n < 200000; ++n) {
+    const Point p{uniform(-30, 50), uniform(-20, 40), uniform(-2, 14)};
+    int expect = -1;
+    for (size_t b = 0; b < a.Size() && expect < 0; ++b)
+      for (int kx = -3; kx <= 3 && expect < 0; ++kx)
+        for (int ky = -3; ky <= 3 && expect < 0; ++ky)
+          if (a.Body(b).Contains({p[0] + kx * 23.0, p[1] + ky * 17.0, p[2]})) expect = static_cast<int>(b);
+    differ += a.BodyAt(p) != expect;
+    solid += expect >= 0;
+  }
+  EXPECT_EQ(differ, 0u);
+  EXPECT_GT(solid, 20000u);
+  EXPECT_LT(solid, 180000u);
+}
+
 TEST(GeometryCells, SimpleCubicAndSquareArrayRadii) {
   double a;
   ASSERT_EQ(lbfe::geom::SimpleCubicRadius(PETSC_COMM_SELF, 40.0, 0.125, &a), 0);
