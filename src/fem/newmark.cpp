@@ -317,6 +317,10 @@ PetscErrorCode CreateIntegrator(ElasticSolid &solid, const NewmarkParameters &p,
   PetscCheck(p.gamma >= 0.5, comm, PETSC_ERR_ARG_OUTOFRANGE,
              "Newmark gamma = %g < 1/2 amplifies every mode (unstable); use gamma >= 0.5", (double)p.gamma);
   if (p.beta > 0) {
+    // Unconditional stability needs 2β ≥ γ ≥ ½ (REFERENCES.md §2); below it the highest mesh modes grow.
+    PetscCheck(2 * p.beta >= p.gamma, comm, PETSC_ERR_ARG_OUTOFRANGE,
+               "Newmark beta = %g < gamma/2 = %g is only conditionally stable; use beta >= (gamma + 1/2)^2/4 = %g",
+               (double)p.beta, (double)(p.gamma / 2), (double)((p.gamma + 0.5) * (p.gamma + 0.5) / 4));
     auto nm = std::make_unique<NewmarkIntegrator>(solid, p, load);
     PetscCall(nm->Setup());
     *integrator = std::move(nm);

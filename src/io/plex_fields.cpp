@@ -38,14 +38,22 @@ PetscErrorCode TetMeshFieldWriter::Setup(MPI_Comm comm, const std::string &dir, 
   PetscFunctionReturn(0);
 }
 
+// Through a plain MPI Vec sharing the array: a Vec that carries a DMPlex would be written by the
+// Plex viewer into its own /fields group instead of the one pushed here.
 static PetscErrorCode ViewNamed(Vec v, const std::string &name, PetscViewer viewer) {
-  const char *old = nullptr;
+  Vec plain;
+  PetscInt bs, n, N;
+  const PetscScalar *a;
   PetscFunctionBeginUser;
-  PetscCall(PetscObjectGetName((PetscObject)v, &old));
-  const std::string keep = old ? old : "";
-  PetscCall(PetscObjectSetName((PetscObject)v, name.c_str()));
-  PetscCall(VecView(v, viewer));
-  PetscCall(PetscObjectSetName((PetscObject)v, keep.c_str()));
+  PetscCall(VecGetBlockSize(v, &bs));
+  PetscCall(VecGetLocalSize(v, &n));
+  PetscCall(VecGetSize(v, &N));
+  PetscCall(VecGetArrayRead(v, &a));
+  PetscCall(VecCreateMPIWithArray(PetscObjectComm((PetscObject)v), bs, n, N, a, &plain));
+  PetscCall(PetscObjectSetName((PetscObject)plain, name.c_str()));
+  PetscCall(VecView(plain, viewer));
+  PetscCall(VecDestroy(&plain));
+  PetscCall(VecRestoreArrayRead(v, &a));
   PetscFunctionReturn(0);
 }
 

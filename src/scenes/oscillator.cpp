@@ -25,8 +25,11 @@ class OscillatorScene : public Scene {
     OptionsBlock opts(ctx.comm, "oscillator: free vibration of a clamped fibre", &ctx.summary.Options());
     PetscCall(opts.Begin());
     PetscCall(cfg_.Read(opts));
-    PetscCall(opts.Real("-newmark_beta", "Newmark beta (0: explicit central difference)", &p_.beta, 0, 0.5));
     PetscCall(opts.Real("-newmark_gamma", "Newmark gamma (1/2: no numerical damping)", &p_.gamma, 0, 1));
+    // With only gamma given, beta = (γ + ½)²/4: unconditionally stable, maximal high-frequency damping.
+    p_.beta = (p_.gamma + 0.5) * (p_.gamma + 0.5) / 4;
+    PetscCall(opts.Real("-newmark_beta", "Newmark beta (0: explicit central difference; default (gamma+1/2)^2/4)",
+                        &p_.beta, 0, 0.5));
     PetscCall(opts.Real("-periods", "run length in first-mode periods", &periods_, 0, PETSC_MAX_REAL, true));
     PetscCall(opts.Int("-steps_per_period", "time steps per first-mode period (implicit)", &steps_per_period_, 4));
     PetscCall(opts.Real("-cfl", "explicit (beta 0): dt as a fraction of the estimated critical step; 0: use "
