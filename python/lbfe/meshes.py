@@ -227,16 +227,46 @@ def _build_cube(spec: MeshSpec) -> None:
         _group(2, faces[name], tag, name)
 
 
+def reference_length(spec: MeshSpec) -> float:
+    """The body size the geometry is built in units of (first fibre's or sphere's diameter, cube side)."""
+    if spec.fibres:
+        return spec.fibres[0].diameter
+    if spec.spheres:
+        return spec.spheres[0][1]
+    return spec.cube_side
+
+
+def scaled(spec: MeshSpec, factor: float) -> MeshSpec:
+    """`spec` with every length multiplied by `factor`, rounded to 12 significant digits so that
+    1e-4 m / 1e-5 m is 10, not 10.000000000000002 (which would add a segment along a length that
+    is a whole number of elements)."""
+    def f(x):
+        return float(f"{x * factor:.12g}")
+
+    return MeshSpec(spec.kind, f(spec.size),
+                    [Fibre(tuple(map(f, fb.start)), fb.axis, f(fb.diameter), f(fb.length)) for fb in spec.fibres],
+                    [(tuple(map(f, centre)), f(d)) for centre, d in spec.spheres],
+                    f(spec.cube_side))
+
+
 def write_mesh(spec: MeshSpec, path: str, msh_format: str = "4.1") -> dict:
-    """Meshes `spec` into `path` (written atomically); returns counts {"tets", "nodes", "triangles"}."""
+    """Meshes `spec` into `path` (written atomically); returns counts {"tets", "nodes", "triangles"}.
+
+    The geometry is built and meshed in units of reference_length(spec) and scaled on output, so
+    the mesh does not depend on the unit (OpenCASCADE's tolerances are absolute: a 10 um fibre built
+    in metres would mesh differently from the same fibre in lattice units)."""
     import gmsh
     if msh_format not in ("4.1", "2.2"):
         raise MeshError(f"--format {msh_format} unknown: use 4.1 or 2.2")
     _positive("element size", spec.size)
+    unit = reference_length(spec)
+    _positive("body size", unit)
+    spec = scaled(spec, 1.0 / unit)
     gmsh.initialize(readConfigFiles=False)
     try:
         _setup_gmsh(spec.size)
         gmsh.option.setNumber("Mesh.MshFileVersion", float(msh_format))
+        gmsh.option.setNumber("Mesh.ScalingFactor", unit)
         gmsh.model.add(spec.kind)
         if spec.kind in ("fibre", "cantilever", "stack"):
             _build_fibres(spec)

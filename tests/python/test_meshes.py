@@ -169,6 +169,18 @@ def test_deterministic(tmp_path):
     assert a.read_bytes() == b.read_bytes()
 
 
+def test_mesh_independent_of_unit(tmp_path):
+    """A 10 um fibre in metres meshes exactly like the same fibre with d = 1, scaled."""
+    one, metres = tmp_path / "one.msh", tmp_path / "m.msh"
+    assert run_meshes("cantilever", "--d", 1, "--length", 10, "--elements-across", 3, "-o", one).returncode == 0
+    assert run_meshes("cantilever", "--d", 1e-5, "--length", 1e-4, "--elements-across", 3, "-o", metres).returncode == 0
+    _, xyz1, groups1 = read_mesh(one)
+    _, xyzm, groupsm = read_mesh(metres)
+    assert len(groups1[(3, 1)]) == len(groupsm[(3, 1)])
+    assert xyz1.keys() == xyzm.keys()
+    assert max(np.abs(xyz1[i] * 1e-5 - xyzm[i]).max() for i in xyz1) < 1e-15
+
+
 @pytest.mark.parametrize("args, message", [
     (["stack", "--d", 2, "--s", 1, "--layers", 2, "--arrangement", "inline", "--elements-across", 4],
      "need s >= d"),
