@@ -12,8 +12,8 @@ namespace lbfe {
 const char *GitRevision();  // generated at build time (cmake/revision.cmake)
 
 Summary::Summary() {
-  char ver[256];
-  PetscGetVersion(ver, sizeof ver);
+  const std::string ver = std::to_string(PETSC_VERSION_MAJOR) + "." + std::to_string(PETSC_VERSION_MINOR) + "." +
+                          std::to_string(PETSC_VERSION_SUBMINOR);
   std::time_t now = std::time(nullptr);
   char stamp[64];
   std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));

@@ -64,7 +64,7 @@ def test_summary_has_every_field_and_options_in_effect(run_lbfe, tmp_path):
     assert "lbm_tau" in s.options  # a default, recorded although not given
     assert s.data["user_options"]["n"] == "8"
     assert s.data["mpi_ranks"] == 1
-    assert s.data["petsc_version"].startswith("PETSc")
+    assert s.data["petsc_version"].startswith("3.18")
     assert s.data["timings_s"]["wall"] > 0
     assert "l2_error" in s.figures
     # No temporary files are left next to the summary.
