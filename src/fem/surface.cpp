@@ -1,5 +1,8 @@
 #include "fem/surface.h"
 
+#include <petscdmplex.h>
+#include <petscsf.h>
+
 #include <algorithm>
 #include <map>
 
@@ -16,7 +19,7 @@ SolidSurface::~SolidSurface() {
 
 PetscErrorCode SolidSurface::Build(ElasticSolid &solid) {
   DM dm = solid.Dm();
-  DMLabel boundary, facesets;
+  DMLabel facesets;
   PetscInt cstart, cend, vstart, vend;
   PetscMPIInt rank;
   std::map<PetscInt, PetscInt> point_of;  // global vertex id -> local DMPlex point
@@ -27,17 +30,27 @@ PetscErrorCode SolidSurface::Build(ElasticSolid &solid) {
   PetscCall(DMPlexGetHeightStratum(dm, 0, &cstart, &cend));
   PetscCall(DMPlexGetDepthStratum(dm, 0, &vstart, &vend));
   PetscCall(DMGetLabel(dm, kFaceSets, &facesets));
-  // True boundary faces only: DMPlexMarkBoundaryFaces skips faces shared with another rank.
-  PetscCall(DMLabelCreate(PETSC_COMM_SELF, "fem_surface", &boundary));
-  PetscCall(DMPlexMarkBoundaryFaces(dm, 1, boundary));
-  IS is = nullptr;
-  PetscInt nf = 0;
-  const PetscInt *faces = nullptr;
-  PetscCall(DMLabelGetStratumIS(boundary, 1, &is));
-  if (is) {
-    PetscCall(ISGetLocalSize(is, &nf));
-    PetscCall(ISGetIndices(is, &faces));
-  }
+  // True boundary faces: one cell over all ranks. A face on a partition interface has one local
+  // cell on each side, so sum the local support sizes over the point SF (leaves into roots, then
+  // back), which DMPlexMarkBoundaryFaces in 3.18 does not do for the owning side.
+  PetscInt pstart, pend, fstart, fend;
+  PetscSF sf;
+  PetscCall(DMPlexGetChart(dm, &pstart, &pend));
+  PetscCall(DMPlexGetHeightStratum(dm, 1, &fstart, &fend));
+  std::vector<PetscInt> local(pend - pstart, 0), total;
+  for (PetscInt f = fstart; f < fend; ++f) PetscCall(DMPlexGetSupportSize(dm, f, &local[f - pstart]));
+  total = local;
+  PetscCall(DMGetPointSF(dm, &sf));
+  PetscCall(PetscSFReduceBegin(sf, MPIU_INT, local.data(), total.data(), MPI_SUM));
+  PetscCall(PetscSFReduceEnd(sf, MPIU_INT, local.data(), total.data(), MPI_SUM));
+  std::vector<PetscInt> shared(total);
+  PetscCall(PetscSFBcastBegin(sf, MPIU_INT, total.data(), shared.data(), MPI_REPLACE));
+  PetscCall(PetscSFBcastEnd(sf, MPIU_INT, total.data(), shared.data(), MPI_REPLACE));
+  std::vector<PetscInt> boundary_faces;
+  for (PetscInt f = fstart; f < fend; ++f)
+    if (shared[f - pstart] == 1 && local[f - pstart] == 1) boundary_faces.push_back(f);
+  const PetscInt nf = (PetscInt)boundary_faces.size();
+  const PetscInt *faces = boundary_faces.data();
   triangles_.clear();
   for (PetscInt i = 0; i < nf; ++i) {
     const PetscInt f = faces[i];
@@ -79,11 +92,6 @@ PetscErrorCode SolidSurface::Build(ElasticSolid &solid) {
     t.owner = rank;
     triangles_.push_back(t);
   }
-  if (is) {
-    PetscCall(ISRestoreIndices(is, &faces));
-    PetscCall(ISDestroy(&is));
-  }
-  PetscCall(DMLabelDestroy(&boundary));
   // Vertices used by this rank's triangles (std::map: sorted by global id), and the scatter of
   // their 3 dofs from the global solution layout.
   vertices_.clear();
