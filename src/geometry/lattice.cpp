@@ -26,8 +26,8 @@ PetscErrorCode LatticeBodyIndex(MPI_Comm comm, const Assembly &assembly, std::ar
   PetscFunctionBeginUser;
   PetscCall(CheckWholeNodes(comm, assembly, false));
   for (int a = 0; a < 3; ++a)
-    PetscCheck(n[a] >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "node block size %" PetscInt_FMT " along axis %d < 0",
-               n[a], a);
+    PetscCheck(n[a] >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "node block size %" PetscInt_FMT " along axis %d < 0", n[a],
+               a);
   body->assign(static_cast<size_t>(n[0]) * n[1] * n[2], -1);
   if (body->empty()) PetscFunctionReturn(0);
   const Point &L = assembly.Length();
@@ -60,7 +60,8 @@ PetscErrorCode LatticeBodyIndex(MPI_Comm comm, const Assembly &assembly, std::ar
           range(0, kx, &i0, &i1);
           for (PetscInt k = k0; k <= k1; ++k)
             for (PetscInt j = j0; j <= j1; ++j) {
-              int *row = body->data() + static_cast<size_t>(n[0]) * ((j - lo[1]) + static_cast<size_t>(n[1]) * (k - lo[2]));
+              int *row =
+                  body->data() + static_cast<size_t>(n[0]) * ((j - lo[1]) + static_cast<size_t>(n[1]) * (k - lo[2]));
               for (PetscInt i = i0; i <= i1; ++i) {
                 int &cell = row[i - lo[0]];
                 if (cell >= 0) continue;  // an earlier body has it

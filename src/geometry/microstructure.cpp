@@ -12,7 +12,9 @@ constexpr double kMinStackPorosity = 1.0 - M_PI / 4.0;
 
 }  // namespace
 
-const char *ArrangementName(Arrangement a) { return a == Arrangement::Inline ? "inline" : "staggered"; }
+const char *ArrangementName(Arrangement a) {
+  return a == Arrangement::Inline ? "inline" : "staggered";
+}
 
 PetscErrorCode ParseArrangement(MPI_Comm comm, const std::string &name, Arrangement *a) {
   PetscFunctionBeginUser;
@@ -38,7 +40,9 @@ PetscErrorCode CheckStackParams(MPI_Comm comm, const StackParams &p) {
   PetscFunctionReturn(0);
 }
 
-int StackPeriodLayers(Arrangement a) { return a == Arrangement::Inline ? 2 : 4; }
+int StackPeriodLayers(Arrangement a) {
+  return a == Arrangement::Inline ? 2 : 4;
+}
 
 double LayerOffset(Arrangement a, double spacing, int layer) {
   if (a == Arrangement::Inline) return 0.5 * spacing;
@@ -64,7 +68,9 @@ std::vector<FibreAxis> StackFibreAxes(const StackParams &p, double z0) {
   return axes;
 }
 
-double StackPorosity(double diameter, double spacing) { return 1.0 - M_PI * diameter / (4.0 * spacing); }
+double StackPorosity(double diameter, double spacing) {
+  return 1.0 - M_PI * diameter / (4.0 * spacing);
+}
 
 PetscErrorCode StackSpacingForPorosity(MPI_Comm comm, double diameter, double porosity, double *spacing) {
   PetscFunctionBeginUser;
@@ -106,7 +112,8 @@ PetscErrorCode BuildStackUnitCell(MPI_Comm comm, double diameter, double spacing
   p.layers = StackPeriodLayers(arrangement);
   p.fibres_per_layer = 1;
   PetscCall(CheckStackParams(comm, p));
-  *cell = std::make_unique<Assembly>(Point{spacing, spacing, p.layers * diameter}, std::array<bool, 3>{true, true, true});
+  *cell =
+      std::make_unique<Assembly>(Point{spacing, spacing, p.layers * diameter}, std::array<bool, 3>{true, true, true});
   AddStackFibres(p, 0.0, cell->get());
   PetscFunctionReturn(0);
 }
@@ -128,8 +135,8 @@ PetscErrorCode SimpleCubicRadius(MPI_Comm comm, double side, double solid_fracti
   PetscFunctionBeginUser;
   PetscCheck(side > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "cell side %g must be positive", side);
   PetscCheck(solid_fraction > 0 && solid_fraction <= kMaxSphereFraction + 1e-14, comm, PETSC_ERR_ARG_OUTOFRANGE,
-             "sphere solid fraction c = %g out of range: need 0 < c <= pi/6 = %.4f (touching spheres)",
-             solid_fraction, kMaxSphereFraction);
+             "sphere solid fraction c = %g out of range: need 0 < c <= pi/6 = %.4f (touching spheres)", solid_fraction,
+             kMaxSphereFraction);
   *radius = side * std::cbrt(3.0 * solid_fraction / (4.0 * M_PI));
   PetscFunctionReturn(0);
 }
@@ -138,8 +145,8 @@ PetscErrorCode SimpleCubicSide(MPI_Comm comm, double radius, double solid_fracti
   PetscFunctionBeginUser;
   PetscCheck(radius > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "sphere radius %g must be positive", radius);
   PetscCheck(solid_fraction > 0 && solid_fraction <= kMaxSphereFraction + 1e-14, comm, PETSC_ERR_ARG_OUTOFRANGE,
-             "sphere solid fraction c = %g out of range: need 0 < c <= pi/6 = %.4f (touching spheres)",
-             solid_fraction, kMaxSphereFraction);
+             "sphere solid fraction c = %g out of range: need 0 < c <= pi/6 = %.4f (touching spheres)", solid_fraction,
+             kMaxSphereFraction);
   *side = radius * std::cbrt(4.0 * M_PI / (3.0 * solid_fraction));
   PetscFunctionReturn(0);
 }
@@ -181,8 +188,8 @@ PetscErrorCode BuildSquareArrayCell(MPI_Comm comm, double side, double solid_fra
   PetscCall(SquareArrayRadius(comm, side, solid_fraction, &radius));
   PetscCheck(thickness > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "slab thickness %g must be positive", thickness);
   *cell = std::make_unique<Assembly>(Point{side, side, thickness}, std::array<bool, 3>{true, true, true});
-  (*cell)->Add(std::make_unique<Cylinder>(Point{0.5 * side, 0.5 * side, 0.5 * thickness}, Point{0, 0, 1}, radius,
-                                          kUnbounded));
+  (*cell)->Add(
+      std::make_unique<Cylinder>(Point{0.5 * side, 0.5 * side, 0.5 * thickness}, Point{0, 0, 1}, radius, kUnbounded));
   PetscFunctionReturn(0);
 }
 

@@ -36,9 +36,9 @@ const char *ArrangementName(Arrangement a);
 PetscErrorCode ParseArrangement(MPI_Comm comm, const std::string &name, Arrangement *a);
 
 struct StackParams {
-  double diameter = 0;   // d, lattice units
-  double spacing = 0;    // s >= d, lattice units
-  int layers = 0;        // number of layers (>= 1)
+  double diameter = 0;  // d, lattice units
+  double spacing = 0;   // s >= d, lattice units
+  int layers = 0;       // number of layers (>= 1)
   Arrangement arrangement = Arrangement::Staggered;
   int fibres_per_layer = 1;  // in-plane period = fibres_per_layer * s
 };
@@ -77,8 +77,7 @@ PetscErrorCode BuildStackColumn(MPI_Comm comm, const StackParams &p, double z0, 
 // Sphere radius a = L (3c / (4 pi))^(1/3) for a cell of side L, and the side for a radius.
 PetscErrorCode SimpleCubicRadius(MPI_Comm comm, double side, double solid_fraction, double *radius);
 PetscErrorCode SimpleCubicSide(MPI_Comm comm, double radius, double solid_fraction, double *side);
-PetscErrorCode BuildSimpleCubicCell(MPI_Comm comm, double side, double solid_fraction,
-                                    std::unique_ptr<Assembly> *cell);
+PetscErrorCode BuildSimpleCubicCell(MPI_Comm comm, double side, double solid_fraction, std::unique_ptr<Assembly> *cell);
 
 // Cylinder radius a = L sqrt(c / pi), and the side for a radius.
 PetscErrorCode SquareArrayRadius(MPI_Comm comm, double side, double solid_fraction, double *radius);

@@ -7,8 +7,12 @@
 namespace lbfe::geom {
 namespace {
 
-double Dot(const Point &a, const Point &b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-Point Sub(const Point &a, const Point &b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+double Dot(const Point &a, const Point &b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+Point Sub(const Point &a, const Point &b) {
+  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
 Point Normalised(const Point &a) {
   const double n = std::sqrt(Dot(a, a));
   return {a[0] / n, a[1] / n, a[2] / n};
@@ -44,7 +48,9 @@ std::string Sphere::Describe() const {
   return s.str();
 }
 
-double Sphere::Volume() const { return 4.0 / 3.0 * M_PI * radius_ * radius_ * radius_; }
+double Sphere::Volume() const {
+  return 4.0 / 3.0 * M_PI * radius_ * radius_ * radius_;
+}
 
 Cylinder::Cylinder(Point centre, Point axis, double radius, double length)
     : centre_(centre), axis_(Normalised(axis)), radius_(radius), length_(length) {}
@@ -81,11 +87,15 @@ std::string Cylinder::Describe() const {
   return s.str();
 }
 
-double Cylinder::Volume() const { return M_PI * radius_ * radius_ * length_; }
+double Cylinder::Volume() const {
+  return M_PI * radius_ * radius_ * length_;
+}
 
 HalfSpace::HalfSpace(Point origin, Point normal) : origin_(origin), normal_(Normalised(normal)) {}
 
-bool HalfSpace::Contains(const Point &p) const { return Dot(Sub(p, origin_), normal_) <= kSurfaceTolerance; }
+bool HalfSpace::Contains(const Point &p) const {
+  return Dot(Sub(p, origin_), normal_) <= kSurfaceTolerance;
+}
 
 Box HalfSpace::Bounds() const {
   Box b;

@@ -112,7 +112,9 @@ class Assembly {
     std::array<int, 3> shift;
   };
   int BodyAtByBounds(const Point &p) const;
-  size_t Bin(const std::array<int, 3> &b) const { return b[0] + bins_[0] * (b[1] + static_cast<size_t>(bins_[1]) * b[2]); }
+  size_t Bin(const std::array<int, 3> &b) const {
+    return b[0] + bins_[0] * (b[1] + static_cast<size_t>(bins_[1]) * b[2]);
+  }
 
   Point length_;
   std::array<bool, 3> periodic_;

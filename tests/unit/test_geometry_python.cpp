@@ -13,8 +13,8 @@ namespace {
 using namespace lbfe::geom;
 
 std::string RunPython(const std::string &args) {
-  const std::string cmd = std::string("PYTHONPATH=") + LBFE_SOURCE_DIR + "/python " + LBFE_PYTHON +
-                          " -m lbfe.geometry " + args + " 2>&1";
+  const std::string cmd =
+      std::string("PYTHONPATH=") + LBFE_SOURCE_DIR + "/python " + LBFE_PYTHON + " -m lbfe.geometry " + args + " 2>&1";
   FILE *pipe = popen(cmd.c_str(), "r");
   if (!pipe) return {};
   std::string out;
@@ -36,8 +36,9 @@ TEST(GeometryPython, StackFibreAxesAgreeWithCpp) {
                         {5.0, 12.5, 2.5, 9, 4, Arrangement::Staggered}};
   for (const Case &c : cases) {
     char args[256];
-    std::snprintf(args, sizeof args, "stack --d %.17g --s %.17g --layers %d --arrangement %s --fibres-per-layer %d --z0 %.17g",
-                  c.d, c.s, c.layers, ArrangementName(c.arr), c.per_layer, c.z0);
+    std::snprintf(args, sizeof args,
+                  "stack --d %.17g --s %.17g --layers %d --arrangement %s --fibres-per-layer %d --z0 %.17g", c.d, c.s,
+                  c.layers, ArrangementName(c.arr), c.per_layer, c.z0);
     const std::string out = RunPython(args);
     nlohmann::json j;
     ASSERT_NO_THROW(j = nlohmann::json::parse(out)) << out;

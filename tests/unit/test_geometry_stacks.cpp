@@ -58,8 +58,8 @@ TEST(GeometryStacks, StaggeredShiftsEverySecondSameOrientationLayerByHalfSpacing
   const double s = 4.0;
   for (int l = 0; l < 8; ++l) {
     EXPECT_DOUBLE_EQ(LayerOffset(Arrangement::Inline, s, l), LayerOffset(Arrangement::Inline, s, l + 2));
-    EXPECT_DOUBLE_EQ(std::fabs(LayerOffset(Arrangement::Staggered, s, l) - LayerOffset(Arrangement::Staggered, s, l + 2)),
-                     0.5 * s);
+    EXPECT_DOUBLE_EQ(
+        std::fabs(LayerOffset(Arrangement::Staggered, s, l) - LayerOffset(Arrangement::Staggered, s, l + 2)), 0.5 * s);
     EXPECT_DOUBLE_EQ(LayerOffset(Arrangement::Staggered, s, l), LayerOffset(Arrangement::Staggered, s, l + 4));
   }
 }
@@ -122,7 +122,9 @@ TEST(GeometryStacks, PorosityFormulaAndItsInversions) {
 // Bound on the node-counting error: a node can be misassigned only within half a cell diagonal
 // (sqrt2/2 in the fibre cross-section) of the surface, an annulus of area ~ 2 sqrt2 pi R around a
 // disk of area pi R^2, so |n_lattice - n| <= (1 - n) 2 sqrt2 / R = (1 - n) 4 sqrt2 / d.
-double CountingBound(double d, double n) { return (1.0 - n) * 4.0 * std::sqrt(2.0) / d; }
+double CountingBound(double d, double n) {
+  return (1.0 - n) * 4.0 * std::sqrt(2.0) / d;
+}
 
 // Lattice porosity of the unit cell -> 1 - pi d/(4 s) as d grows at fixed s/d. Lattice-point
 // counts fluctuate with d (Gauss circle problem), so the trend is asserted on the mean error over
