@@ -10,6 +10,19 @@ namespace lbfe::lbm {
 
 namespace {
 
+constexpr bool MomentsSpelledOutMatch() {
+  for (int d = 0; d < 3; ++d) {
+    // The signs used in CollideChunk's momentum sums, per direction 0..18.
+    constexpr int sign[3][kQ] = {{0, 1, -1, 0, 0, 0, 0, 1, -1, 1, -1, 1, -1, 1, -1, 0, 0, 0, 0},
+                                 {0, 0, 0, 1, -1, 0, 0, 1, -1, -1, 1, 0, 0, 0, 0, 1, -1, 1, -1},
+                                 {0, 0, 0, 0, 0, 1, -1, 0, 0, 0, 0, 1, -1, -1, 1, 1, -1, -1, 1}};
+    for (int q = 0; q < kQ; ++q)
+      if (sign[d][q] != kC[q][d]) return false;
+  }
+  return true;
+}
+static_assert(MomentsSpelledOutMatch(), "CollideChunk's momentum sums must follow the d3q19.h velocity order");
+
 constexpr int kChunk = 8;  // nodes per chunk: the loops over a chunk vectorise over local arrays
 
 // Stores a chunk row; a full, 16-byte aligned chunk goes out with non-temporal stores, which skip
@@ -32,16 +45,18 @@ inline void CollideChunk(double f[kQ][kChunk], int n, const CollisionRates &r) {
   const double sp = 1.0 - 0.5 * wp, sm = 1.0 - 0.5 * wm;
   const double Fx = r.force[0], Fy = r.force[1], Fz = r.force[2];
   double rho[kChunk], ux[kChunk], uy[kChunk], uz[kChunk], uu[kChunk], uF[kChunk];
+  for (int l = 0; l < kChunk; ++l) rho[l] = f[0][l];
+  for (int q = 1; q < kQ; ++q)
+    for (int l = 0; l < kChunk; ++l) rho[l] += f[q][l];
+  // Momentum from the velocity set spelled out (d3q19.h order), so the loops vectorise over nodes.
   for (int l = 0; l < kChunk; ++l) {
-    double s = 0, jx = 0, jy = 0, jz = 0;
-    for (int q = 0; q < kQ; ++q) {
-      s += f[q][l];
-      jx += kC[q][0] * f[q][l];
-      jy += kC[q][1] * f[q][l];
-      jz += kC[q][2] * f[q][l];
-    }
-    rho[l] = s;
-    const double inv = 1.0 / s;
+    const double jx = f[1][l] - f[2][l] + f[7][l] - f[8][l] + f[9][l] - f[10][l] + f[11][l] - f[12][l] + f[13][l] -
+                      f[14][l];
+    const double jy = f[3][l] - f[4][l] + f[7][l] - f[8][l] - f[9][l] + f[10][l] + f[15][l] - f[16][l] + f[17][l] -
+                      f[18][l];
+    const double jz = f[5][l] - f[6][l] + f[11][l] - f[12][l] - f[13][l] + f[14][l] + f[15][l] - f[16][l] - f[17][l] +
+                      f[18][l];
+    const double inv = 1.0 / rho[l];
     ux[l] = (jx + (kForce ? 0.5 * Fx : 0.0)) * inv;
     uy[l] = (jy + (kForce ? 0.5 * Fy : 0.0)) * inv;
     uz[l] = (jz + (kForce ? 0.5 * Fz : 0.0)) * inv;
@@ -89,10 +104,17 @@ void Sweep(const double *src, double *dst, std::size_t stride, const std::int64_
       if (a && i == 0) n = 1;
       n = std::min<std::int64_t>(n, len - i);
       const std::int64_t at = base + i;
-      for (int q = 0; q < kQ; ++q) {
-        const double *s = src + q * stride + at - offset[q];
-        for (int l = 0; l < n; ++l) f[q][l] = s[l];
-        for (int l = (int)n; l < kChunk; ++l) f[q][l] = f[q][0];
+      if (n == kChunk) {
+        // Constant trip count: vector loads (a variable count becomes a slow `rep movs`).
+        for (int q = 0; q < kQ; ++q) {
+          const double *s = src + q * stride + at - offset[q];
+          for (int l = 0; l < kChunk; ++l) f[q][l] = s[l];
+        }
+      } else {
+        for (int q = 0; q < kQ; ++q) {
+          const double *s = src + q * stride + at - offset[q];
+          for (int l = 0; l < kChunk; ++l) f[q][l] = s[l < n ? l : 0];
+        }
       }
       CollideChunk<kForce>(f, (int)n, rates);
       for (int q = 0; q < kQ; ++q) StoreRow(dst + q * stride + at, f[q], (int)n);

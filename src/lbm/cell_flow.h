@@ -1,0 +1,46 @@
+// Steady Stokes flow through a periodic unit cell of solid bodies (sphere and cylinder arrays,
+// fibre stacks): driven along one axis by a body force or by a periodic pressure jump, both
+// expressed as the mean pressure gradient G they impose, run to a steady superficial velocity U.
+// Darcy: K = μ U / G; drag per cell F = G V_cell (the pressure gradient over the whole cell
+// volume balances the drag, the definition of Zick & Homsy 1982 and Sangani & Acrivos 1982).
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include "core/timers.h"
+#include "geometry/shapes.h"
+#include "lbm/lattice.h"
+#include "lbm/steady.h"
+
+namespace lbfe::lbm {
+
+enum class Drive { BodyForce, Pressure };
+
+struct CellFlowSetup {
+  PetscInt n[3] = {0, 0, 0};   // lattice nodes (the cell's periodic lengths)
+  int axis = 0;                // flow direction
+  Drive drive = Drive::BodyForce;
+  double gradient = 0.0;       // G (lattice units)
+  FluidParams fluid;
+  SteadyControl steady;
+  std::string output_dir, name;
+  PetscInt output_interval = 0;
+  double progress_interval = 5.0;
+  double expected_velocity = 0.0;  // for the Mach-number warning
+};
+
+struct CellFlowResult {
+  double velocity = 0.0;          // superficial U along the axis
+  double drag_exchange = 0.0;     // momentum-exchange force on all bodies along the axis
+  double force_balance = 0.0;     // drag_exchange / (force the drive put into the fluid): 1 when steady
+  PetscInt fluid_nodes = 0;
+  SteadyResult steady;
+  std::size_t memory_bytes = 0;   // lattice storage on rank 0
+};
+
+// Runs the cell; before the steady loop calls check_options (the scene's ctx.CheckOptionsUsed).
+PetscErrorCode RunCellFlow(MPI_Comm comm, Timers &timers, const geom::Assembly &cell, const CellFlowSetup &setup,
+                           const std::function<PetscErrorCode()> &check_options, CellFlowResult *result);
+
+}  // namespace lbfe::lbm

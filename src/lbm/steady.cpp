@@ -1,0 +1,56 @@
+#include "lbm/steady.h"
+
+#include <cmath>
+
+#include "core/progress.h"
+
+namespace lbfe::lbm {
+
+PetscErrorCode ReadSteadyOptions(OptionsBlock &opts, SteadyControl *c) {
+  PetscFunctionBeginUser;
+  PetscCall(opts.Real("-lbm_steady_tol", "steady when the monitored quantity changes by less than this (relative) over a window",
+                      &c->tol, 0.0, 1.0, true));
+  PetscCall(opts.Int("-lbm_steady_window", "steps between steady-state comparisons", &c->window, 1));
+  PetscCall(opts.Int("-lbm_max_steps", "stop after this many steps even if not steady", &c->max_steps, 1));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode RunSteady(LatticeFluid &lf, const SteadyControl &c, const std::function<PetscErrorCode(double *)> &monitor,
+                         const std::function<PetscErrorCode(PetscInt)> &after_step, double progress_interval,
+                         SteadyResult *result) {
+  PetscFunctionBeginUser;
+  const PetscInt *n = lf.Size();
+  Progress progress(lf.Comm(), c.max_steps, 1.0, (double)n[0] * n[1] * n[2], "MLUPS", 1e-6, progress_interval);
+  double previous = 0.0;
+  bool have_previous = false;
+  *result = SteadyResult();
+  for (PetscInt s = 1; s <= c.max_steps; ++s) {
+    PetscCall(lf.Step());
+    if (after_step) PetscCall(after_step(lf.StepsTaken()));
+    PetscCall(progress.Update(s));
+    if (s % c.window) continue;
+    double q;
+    PetscCall(monitor(&q));
+    PetscCheck(std::isfinite(q), lf.Comm(), PETSC_ERR_FP, "The monitored quantity is %g at step %" PetscInt_FMT, q, s);
+    result->steps = s;
+    if (have_previous) {
+      result->change = q != 0.0 ? std::fabs(q - previous) / std::fabs(q) : std::fabs(q - previous);
+      if (result->change < c.tol) {
+        result->converged = true;
+        break;
+      }
+    }
+    previous = q;
+    have_previous = true;
+  }
+  if (!result->converged) {
+    result->steps = c.max_steps;
+    PetscCall(PetscPrintf(lf.Comm(),
+                          "WARNING: not steady after %" PetscInt_FMT " steps (relative change %.3g per %" PetscInt_FMT
+                          " steps, tolerance %.3g); raise -lbm_max_steps.\n",
+                          c.max_steps, result->change, c.window, c.tol));
+  }
+  PetscFunctionReturn(0);
+}
+
+}  // namespace lbfe::lbm

@@ -1,0 +1,108 @@
+// LBM kernel benchmark: a fully periodic box of fluid, a fixed number of steps, and a STREAM triad
+// (a[i] = b[i] + s c[i] over arrays far larger than the caches) measured in the same run on every
+// rank at once, so the figure roofline_fraction = mlups × bytes_per_update / triad bandwidth is a
+// ratio that holds on any machine. bytes_per_update is the kernel's traffic model: 19 loads and
+// 19 non-temporal stores of doubles per node (304 B).
+//   lbfe -scene bench-lbm -n 128 -steps 100
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "core/options.h"
+#include "core/timers.h"
+#include "lbm/lattice.h"
+#include "scenes/scene.h"
+
+namespace lbfe {
+
+namespace {
+
+// STREAM triad bandwidth (bytes/s, summed over ranks) counted as STREAM does: 24 B per element.
+PetscErrorCode TriadBandwidth(MPI_Comm comm, std::size_t elements, int repeats, double *bandwidth) {
+  PetscFunctionBeginUser;
+  std::vector<double> a(elements, 0.0), b(elements, 1.0), c(elements, 2.0);
+  const double s = 3.0;
+  double best = 1e300;
+  for (int r = 0; r < repeats; ++r) {
+    PetscCallMPI(MPI_Barrier(comm));
+    const double t0 = MPI_Wtime();
+    double *__restrict pa = a.data();
+    const double *__restrict pb = b.data(), *__restrict pc = c.data();
+    for (std::size_t i = 0; i < elements; ++i) pa[i] = pb[i] + s * pc[i];
+    double t = MPI_Wtime() - t0, tmax;
+    PetscCallMPI(MPI_Allreduce(&t, &tmax, 1, MPI_DOUBLE, MPI_MAX, comm));
+    best = std::min(best, tmax);
+  }
+  PetscCheck(a[elements / 2] == 7.0, comm, PETSC_ERR_PLIB, "STREAM triad gave a wrong result");
+  PetscMPIInt size;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  *bandwidth = 24.0 * (double)elements * size / best;
+  PetscFunctionReturn(0);
+}
+
+}  // namespace
+
+class BenchLbmScene : public Scene {
+ public:
+  PetscErrorCode ReadOptions(RunContext &ctx) override {
+    PetscFunctionBeginUser;
+    OptionsBlock opts(ctx.comm, "bench-lbm: kernel throughput against the STREAM triad", &ctx.summary.Options());
+    PetscCall(opts.Begin());
+    PetscCall(opts.Int("-n", "nodes per axis of the periodic box", &n_, 4));
+    PetscCall(opts.Int("-steps", "timed steps (after 5 warm-up steps)", &steps_, 1));
+    PetscCall(opts.Real("-triad_mb", "megabytes per STREAM array on each rank", &triad_mb_, 1.0));
+    PetscCall(lbm::ReadFluidOptions(opts, &params_));
+    PetscCall(opts.End());
+    PetscFunctionReturn(0);
+  }
+
+  PetscErrorCode Run(RunContext &ctx) override {
+    PetscFunctionBeginUser;
+    lbm::LatticeFluid lf;
+    const PetscInt n[3] = {n_, n_, n_};
+    const bool periodic[3] = {true, true, true};
+    params_.check_interval = 0;
+    {
+      ScopedTimer t(ctx.timers, Module::Setup);
+      PetscCall(lf.Setup(ctx.comm, n, periodic, params_));
+      const double u0[3] = {0.01, 0.005, 0.0};
+      PetscCall(lf.Initialise(1.0, u0));
+    }
+    PetscCall(ctx.CheckOptionsUsed());
+    double seconds;
+    {
+      ScopedTimer t(ctx.timers, Module::LBM);
+      for (int s = 0; s < 5; ++s) PetscCall(lf.Step());
+      PetscCallMPI(MPI_Barrier(ctx.comm));
+      const double t0 = MPI_Wtime();
+      for (PetscInt s = 0; s < steps_; ++s) PetscCall(lf.Step());
+      PetscCallMPI(MPI_Barrier(ctx.comm));
+      seconds = MPI_Wtime() - t0;
+    }
+    PetscCall(lf.CheckStability());
+    double bandwidth;
+    PetscCall(TriadBandwidth(ctx.comm, (std::size_t)(triad_mb_ * 1e6 / 8), 10, &bandwidth));
+    const double cells = (double)n_ * n_ * n_;
+    const double mlups = cells * steps_ / seconds / 1e6;
+    const double bytes = lbm::kBytesPerUpdate;
+    std::size_t mem = lf.MemoryBytes(), total;
+    PetscCallMPI(MPI_Allreduce(&mem, &total, 1, MPI_UNSIGNED_LONG, MPI_SUM, ctx.comm));
+    ctx.summary.Figure("mlups", mlups);
+    ctx.summary.Figure("bytes_per_update", bytes);
+    ctx.summary.Figure("triad_bandwidth_gbs", bandwidth / 1e9);
+    ctx.summary.Figure("roofline_mlups", bandwidth / bytes / 1e6);
+    ctx.summary.Figure("roofline_fraction", mlups * 1e6 * bytes / bandwidth);
+    ctx.summary.Figure("memory_bytes_per_cell", (double)total / cells);
+    ctx.summary.Figure("seconds", seconds);
+    PetscFunctionReturn(0);
+  }
+
+ private:
+  PetscInt n_ = 64, steps_ = 50;
+  double triad_mb_ = 400.0;
+  lbm::FluidParams params_;
+};
+
+LBFE_REGISTER_SCENE(BenchLbmScene, "bench-lbm", "LBM kernel MLUPS in a periodic box, as a fraction of the STREAM triad");
+
+}  // namespace lbfe

@@ -1,0 +1,89 @@
+// Square array of cylinders in transverse flow: one cylinder along z in a periodic square cell,
+// modelled as a periodic slab one node thick (the flow is two-dimensional), driven along x by a
+// body force. Figures: drag_per_length F/(μU) (F = G L² per unit length, U superficial) and
+// permeability K/a² = μU/(G a²), against Sangani & Acrivos (1982), interpolated.
+//   lbfe -scene cylinder-array -solid_fraction 0.1 -diameter_lu 40 -lbm_collision trt
+#include <cmath>
+
+#include "core/options.h"
+#include "geometry/microstructure.h"
+#include "lbm/cell_flow.h"
+#include "lbm/references.h"
+#include "scenes/scene.h"
+
+namespace lbfe {
+
+class CylinderArrayScene : public Scene {
+ public:
+  PetscErrorCode ReadOptions(RunContext &ctx) override {
+    PetscFunctionBeginUser;
+    OptionsBlock opts(ctx.comm, "cylinder-array: transverse drag of a square cylinder array", &ctx.summary.Options());
+    PetscCall(opts.Begin());
+    PetscCall(opts.Real("-solid_fraction", "cylinder area fraction c (square array: c <= pi/4)", &c_, 0.0, M_PI / 4,
+                        true, false));
+    PetscCall(opts.Real("-diameter_lu", "cylinder diameter in lattice units (sets the cell side)", &d_, 2.0));
+    PetscCall(opts.Int("-thickness", "slab thickness along the cylinder axis (nodes)", &thickness_, 1));
+    PetscCall(opts.Real("-u_target", "superficial velocity the drive aims at (lattice units)", &u_target_, 0.0, 0.1,
+                        true));
+    PetscCall(lbm::ReadFluidOptions(opts, &setup_.fluid));
+    PetscCall(lbm::ReadSteadyOptions(opts, &setup_.steady));
+    PetscCall(opts.End());
+    PetscFunctionReturn(0);
+  }
+
+  PetscErrorCode Run(RunContext &ctx) override {
+    PetscFunctionBeginUser;
+    // 1. Cell: the side L is the nearest whole number of nodes; the radius then follows from c.
+    double side, radius;
+    PetscCall(geom::SquareArraySide(ctx.comm, 0.5 * d_, c_, &side));
+    const PetscInt L = std::max<PetscInt>(2, (PetscInt)std::lround(side));
+    PetscCall(geom::SquareArrayRadius(ctx.comm, (double)L, c_, &radius));
+    std::unique_ptr<geom::Assembly> cell;
+    PetscCall(geom::BuildSquareArrayCell(ctx.comm, (double)L, c_, (double)thickness_, &cell));
+
+    // 2. Drive: G from the reference drag at the target velocity, F/(μU) = G L² / (μ U).
+    const double mu = setup_.fluid.rho0 * setup_.fluid.Viscosity();
+    const double drag_ref = lbm::CylinderArrayDragSanganiAcrivos(c_);
+    setup_.n[0] = setup_.n[1] = L;
+    setup_.n[2] = thickness_;
+    setup_.axis = 0;
+    setup_.drive = lbm::Drive::BodyForce;
+    setup_.gradient = drag_ref * mu * u_target_ / ((double)L * L);
+    setup_.output_dir = ctx.output_dir;
+    setup_.name = "cylinder_array";
+    setup_.output_interval = ctx.output_interval;
+    setup_.progress_interval = ctx.progress_interval;
+    setup_.expected_velocity = u_target_;
+    ctx.summary.Derived("cell_side_lu", L);
+    ctx.summary.Derived("radius_lu", radius);
+    ctx.summary.Derived("viscosity_lu", setup_.fluid.Viscosity());
+    ctx.summary.Derived("gradient_lu", setup_.gradient);
+
+    // 3. Steady flow.
+    lbm::CellFlowResult r;
+    PetscCall(lbm::RunCellFlow(ctx.comm, ctx.timers, *cell, setup_, [&] { return ctx.CheckOptionsUsed(); }, &r));
+    const double drag = setup_.gradient * (double)L * L / (mu * r.velocity);
+    const double K = mu * r.velocity / setup_.gradient;
+    ctx.summary.Derived("fluid_nodes", r.fluid_nodes);
+    ctx.summary.Figure("solid_fraction_lattice", 1.0 - (double)r.fluid_nodes / ((double)L * L * thickness_));
+    ctx.summary.Figure("drag_per_length", drag);
+    ctx.summary.Reference("drag_per_length", drag_ref);
+    ctx.summary.Figure("permeability", K / (radius * radius));
+    ctx.summary.Reference("permeability", M_PI / (c_ * drag_ref));
+    ctx.summary.Figure("superficial_velocity", r.velocity);
+    ctx.summary.Figure("force_balance", r.force_balance);
+    ctx.summary.Figure("steps", (double)r.steady.steps);
+    ctx.summary.Figure("converged", r.steady.converged ? 1.0 : 0.0);
+    PetscFunctionReturn(0);
+  }
+
+ private:
+  double c_ = 0.1, d_ = 40.0, u_target_ = 5e-4;
+  PetscInt thickness_ = 1;
+  lbm::CellFlowSetup setup_;
+};
+
+LBFE_REGISTER_SCENE(CylinderArrayScene, "cylinder-array",
+                    "square cylinder array in transverse flow (periodic slab): drag vs Sangani & Acrivos");
+
+}  // namespace lbfe

@@ -1,0 +1,83 @@
+// Simple cubic array of spheres: one sphere in a periodic cube, Stokes flow along x driven by a
+// body force. Figure: drag_coefficient K = F / (6π μ a U) with F = G L³ the drag per sphere and U
+// the superficial velocity, against Zick & Homsy (1982), interpolated (src/lbm/references.h).
+//   lbfe -scene sphere-array -solid_fraction 0.125 -diameter_lu 24 -lbm_collision trt
+#include <cmath>
+
+#include "core/options.h"
+#include "geometry/microstructure.h"
+#include "lbm/cell_flow.h"
+#include "lbm/references.h"
+#include "scenes/scene.h"
+
+namespace lbfe {
+
+class SphereArrayScene : public Scene {
+ public:
+  PetscErrorCode ReadOptions(RunContext &ctx) override {
+    PetscFunctionBeginUser;
+    OptionsBlock opts(ctx.comm, "sphere-array: drag of a simple cubic sphere array", &ctx.summary.Options());
+    PetscCall(opts.Begin());
+    PetscCall(opts.Real("-solid_fraction", "sphere volume fraction c (simple cubic: c <= pi/6)", &c_, 0.0, M_PI / 6,
+                        true, false));
+    PetscCall(opts.Real("-diameter_lu", "sphere diameter in lattice units (sets the cube side)", &d_, 2.0));
+    PetscCall(opts.Real("-u_target", "superficial velocity the drive aims at (lattice units)", &u_target_, 0.0, 0.1,
+                        true));
+    PetscCall(lbm::ReadFluidOptions(opts, &setup_.fluid));
+    PetscCall(lbm::ReadSteadyOptions(opts, &setup_.steady));
+    PetscCall(opts.End());
+    PetscFunctionReturn(0);
+  }
+
+  PetscErrorCode Run(RunContext &ctx) override {
+    PetscFunctionBeginUser;
+    // 1. Cell: the side L is the nearest whole number of nodes; the radius then follows from c.
+    double side, radius;
+    PetscCall(geom::SimpleCubicSide(ctx.comm, 0.5 * d_, c_, &side));
+    const PetscInt L = std::max<PetscInt>(2, (PetscInt)std::lround(side));
+    PetscCall(geom::SimpleCubicRadius(ctx.comm, (double)L, c_, &radius));
+    std::unique_ptr<geom::Assembly> cell;
+    PetscCall(geom::BuildSimpleCubicCell(ctx.comm, (double)L, c_, &cell));
+
+    // 2. Drive: G from the reference drag at the target velocity, F = 6π μ a U K = G L³.
+    const double mu = setup_.fluid.rho0 * setup_.fluid.Viscosity();
+    const double K_ref = lbm::SphereArrayDragZickHomsy(c_);
+    for (int d = 0; d < 3; ++d) setup_.n[d] = L;
+    setup_.axis = 0;
+    setup_.drive = lbm::Drive::BodyForce;
+    setup_.gradient = 6.0 * M_PI * mu * radius * u_target_ * K_ref / std::pow((double)L, 3);
+    setup_.output_dir = ctx.output_dir;
+    setup_.name = "sphere_array";
+    setup_.output_interval = ctx.output_interval;
+    setup_.progress_interval = ctx.progress_interval;
+    setup_.expected_velocity = u_target_;
+    ctx.summary.Derived("cell_side_lu", L);
+    ctx.summary.Derived("radius_lu", radius);
+    ctx.summary.Derived("viscosity_lu", setup_.fluid.Viscosity());
+    ctx.summary.Derived("gradient_lu", setup_.gradient);
+    ctx.summary.Derived("reynolds", u_target_ * 2 * radius / setup_.fluid.Viscosity());
+
+    // 3. Steady flow, then K = G L³ / (6π μ a U).
+    lbm::CellFlowResult r;
+    PetscCall(lbm::RunCellFlow(ctx.comm, ctx.timers, *cell, setup_, [&] { return ctx.CheckOptionsUsed(); }, &r));
+    const double K = setup_.gradient * std::pow((double)L, 3) / (6.0 * M_PI * mu * radius * r.velocity);
+    ctx.summary.Derived("fluid_nodes", r.fluid_nodes);
+    ctx.summary.Figure("solid_fraction_lattice", 1.0 - (double)r.fluid_nodes / std::pow((double)L, 3));
+    ctx.summary.Figure("drag_coefficient", K);
+    ctx.summary.Reference("drag_coefficient", K_ref);
+    ctx.summary.Figure("drag_coefficient_dilute_series", lbm::SphereArrayDragDilute(c_));
+    ctx.summary.Figure("superficial_velocity", r.velocity);
+    ctx.summary.Figure("force_balance", r.force_balance);
+    ctx.summary.Figure("steps", (double)r.steady.steps);
+    ctx.summary.Figure("converged", r.steady.converged ? 1.0 : 0.0);
+    PetscFunctionReturn(0);
+  }
+
+ private:
+  double c_ = 0.125, d_ = 24.0, u_target_ = 5e-4;
+  lbm::CellFlowSetup setup_;
+};
+
+LBFE_REGISTER_SCENE(SphereArrayScene, "sphere-array", "one sphere in a periodic cube: drag vs Zick & Homsy");
+
+}  // namespace lbfe
