@@ -8,7 +8,8 @@ Kinds
                 disk centred at ``start`` (the low axial coordinate), end b at ``start + L axis``.
 ``cantilever``  the same fibre, one clamped end (defaults: d = 1, L = 10, along +x from the origin).
 ``stack``       orthogonal fibre stack, positions from lbfe.geometry.stack_fibre_axes:
-                ``--d --s --layers --arrangement inline|staggered [--fibres-per-layer M] [--length L]``;
+                ``--d --s --layers --arrangement inline|staggered [--fibres-per-layer M] [--length L]
+                [--z0 Z]`` (the C++ BuildStackColumn's z0);
                 finite fibres of length L (default M s) centred along their axis at M s / 2; each fibre
                 is its own volume (touching fibres share no nodes).
 ``sphere``      ``--diameter D [--centre X Y Z]``.
@@ -118,10 +119,10 @@ def fibre_spec(d: float, length: float, start=(0.0, 0.0, 0.0), axis=(1.0, 0.0, 0
 
 
 def stack_fibres(d: float, s: float, layers: int, arrangement: str, fibres_per_layer: int = 1,
-                 length: float | None = None) -> list[Fibre]:
+                 length: float | None = None, z0: float = 0.0) -> list[Fibre]:
     """Finite fibres on the axes of lbfe.geometry.stack_fibre_axes, centred along their axis."""
     try:
-        axes = geometry.stack_fibre_axes(d, s, layers, arrangement, fibres_per_layer)
+        axes = geometry.stack_fibre_axes(d, s, layers, arrangement, fibres_per_layer, z0)
     except ValueError as e:
         raise MeshError(str(e)) from e
     if length is None:
@@ -298,7 +299,8 @@ def spec_from_args(args: argparse.Namespace) -> MeshSpec:
         f = fibre_spec(args.d, args.length, args.start, args.axis)
         return MeshSpec(kind, element_size(f.diameter, args.elements_across, args.lfea, args.dx), fibres=[f])
     if kind == "stack":
-        fibres = stack_fibres(args.d, args.s, args.layers, args.arrangement, args.fibres_per_layer, args.length)
+        fibres = stack_fibres(args.d, args.s, args.layers, args.arrangement, args.fibres_per_layer, args.length,
+                              args.z0)
         return MeshSpec(kind, element_size(args.d, args.elements_across, args.lfea, args.dx), fibres=fibres)
     if kind == "sphere":
         _positive("--diameter", args.diameter)
@@ -337,6 +339,7 @@ def parser() -> argparse.ArgumentParser:
     sp.add_argument("--arrangement", choices=geometry.ARRANGEMENTS, required=True)
     sp.add_argument("--fibres-per-layer", type=int, default=2)
     sp.add_argument("--length", type=float, help="fibre length (default fibres-per-layer * s)")
+    sp.add_argument("--z0", type=float, default=0.0, help="bottom of the stack (layer l at z0 + (l + 1/2) d)")
     sp = sub.add_parser("sphere", allow_abbrev=False, help="a sphere")
     common(sp)
     sp.add_argument("--diameter", type=float, required=True)

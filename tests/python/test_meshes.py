@@ -142,11 +142,11 @@ def test_stack_positions_match_geometry(tmp_path):
     out = tmp_path / "st.msh"
     args = dict(d=1.0, s=1.5, layers=4, arrangement="staggered", fibres_per_layer=2)
     r = run_meshes("stack", "--d", 1, "--s", 1.5, "--layers", 4, "--arrangement", "staggered",
-                   "--fibres-per-layer", 2, "--length", 2.5, "--elements-across", 3, "-o", out)
+                   "--fibres-per-layer", 2, "--length", 2.5, "--z0", 0.75, "--elements-across", 3, "-o", out)
     assert r.returncode == 0, r.stderr
     names, xyz, groups = check_contract(out)
     axes = geometry.stack_fibre_axes(args["d"], args["s"], args["layers"], args["arrangement"],
-                                     args["fibres_per_layer"])
+                                     args["fibres_per_layer"], z0=0.75)
     assert len(axes) == 8
     for k, f in enumerate(axes):
         assert names[(3, 1 + k)] == f"body_{k}"
