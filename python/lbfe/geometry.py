@@ -17,8 +17,9 @@ Simple cubic spheres: side L, radius a, c = (4/3) pi a^3 / L^3 <= pi/6.
 Square cylinder array: side L, radius a, c = pi a^2 / L^2 <= pi/4.
 
 `python -m lbfe.geometry stack --d D --s S --layers N --arrangement A [--fibres-per-layer M]
-[--z0 Z]` prints the fibre axes as JSON (tests/unit/test_geometry_python.cpp compares them with
-the C++ generator).
+[--z0 Z]` prints the fibre axes as JSON, and `python -m lbfe.geometry cell-porosity --d D --s S
+--arrangement A` the unit cell's lattice porosity (tests/unit/test_geometry_python.cpp compares
+both with the C++ generator).
 """
 
 from __future__ import annotations
@@ -91,6 +92,32 @@ def stack_unit_cell(d: float, s: float, arrangement: str) -> tuple[tuple[float, 
     return (s, s, n * d), stack_fibre_axes(d, s, n, arrangement, 1, 0.0)
 
 
+SURFACE_TOLERANCE = 1e-9  # as kSurfaceTolerance in shapes.h: a point on the surface is solid
+
+
+def stack_cell_lattice_porosity(d: float, s: float, arrangement: str) -> float:
+    """Fraction of the cell-centred nodes (x = i + 1/2) of the periodic unit cell in no fibre, as
+    LatticePorosity(BuildStackUnitCell(...)); s and the through-plane period must be whole numbers."""
+    import numpy as np
+    (lx, ly, lz), axes = stack_unit_cell(d, s, arrangement)
+    n = [round(v) for v in (lx, ly, lz)]
+    if any(abs(v - m) > 1e-9 or m < 1 for v, m in zip((lx, ly, lz), n)):
+        raise ValueError(f"cell {lx} x {ly} x {lz} is not a whole number of lattice nodes")
+    period = np.array([lx, ly, lz])
+    x = [np.arange(m) + 0.5 for m in n]
+    solid = np.zeros(n, dtype=bool)
+    r = 0.5 * d + SURFACE_TOLERANCE
+    for f in axes:
+        across = 1 - f.direction
+        da = x[across] - f.centre[across]
+        da -= np.round(da / period[across]) * period[across]  # nearest periodic image
+        dz = x[2] - f.centre[2]
+        dz -= np.round(dz / period[2]) * period[2]
+        disk = da[:, None] ** 2 + dz[None, :] ** 2 <= r * r  # (across, z)
+        solid |= disk[None, :, :] if f.direction == 0 else disk[:, None, :]
+    return 1.0 - solid.mean()
+
+
 def stack_porosity(d: float, s: float) -> float:
     return 1.0 - math.pi * d / (4.0 * s)
 
@@ -150,15 +177,23 @@ def main(argv: list[str] | None = None) -> int:
     st.add_argument("--arrangement", choices=ARRANGEMENTS, required=True)
     st.add_argument("--fibres-per-layer", type=int, default=1)
     st.add_argument("--z0", type=float, default=0.0)
+    cp = sub.add_parser("cell-porosity", help="print the lattice porosity of the stack unit cell as JSON")
+    cp.add_argument("--d", type=float, required=True)
+    cp.add_argument("--s", type=float, required=True)
+    cp.add_argument("--arrangement", choices=ARRANGEMENTS, required=True)
     args = parser.parse_args(argv)
     try:
-        axes = stack_fibre_axes(args.d, args.s, args.layers, args.arrangement, args.fibres_per_layer, args.z0)
+        if args.kind == "cell-porosity":
+            out = {"lattice_porosity": stack_cell_lattice_porosity(args.d, args.s, args.arrangement),
+                   "porosity": stack_porosity(args.d, args.s)}
+        else:
+            axes = stack_fibre_axes(args.d, args.s, args.layers, args.arrangement, args.fibres_per_layer, args.z0)
+            out = {"porosity": stack_porosity(args.d, args.s),
+                   "period_layers": period_layers(args.arrangement),
+                   "fibres": [{"layer": f.layer, "direction": f.direction, "centre": list(f.centre)} for f in axes]}
     except ValueError as e:
         print(f"lbfe.geometry: error: {e}", file=sys.stderr)
         return 2
-    out = {"porosity": stack_porosity(args.d, args.s),
-           "period_layers": period_layers(args.arrangement),
-           "fibres": [{"layer": f.layer, "direction": f.direction, "centre": list(f.centre)} for f in axes]}
     json.dump(out, sys.stdout, indent=None)
     print()
     return 0

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "geometry/lattice.h"
 #include "geometry/microstructure.h"
 
 namespace {
@@ -52,6 +53,33 @@ TEST(GeometryPython, StackFibreAxesAgreeWithCpp) {
       EXPECT_EQ(f["direction"].get<int>(), axes[i].direction);
       for (int a = 0; a < 3; ++a) EXPECT_NEAR(f["centre"][a].get<double>(), axes[i].centre[a], 1e-12 * c.s) << args;
     }
+  }
+}
+
+// The same unit cell (lengths, positions, periodic wrapping, closed surface) gives the same node
+// count on both sides, to the node.
+TEST(GeometryPython, UnitCellLatticePorosityAgreesWithCpp) {
+  struct Case {
+    double d, s;
+    Arrangement arr;
+  };
+  const Case cases[] = {{4.0, 4.0, Arrangement::Staggered},
+                        {5.0, 12.0, Arrangement::Inline},
+                        {2.5, 7.0, Arrangement::Staggered},
+                        {6.0, 9.0, Arrangement::Inline}};
+  for (const Case &c : cases) {
+    char args[256];
+    std::snprintf(args, sizeof args, "cell-porosity --d %.17g --s %.17g --arrangement %s", c.d, c.s,
+                  ArrangementName(c.arr));
+    const std::string out = RunPython(args);
+    nlohmann::json j;
+    ASSERT_NO_THROW(j = nlohmann::json::parse(out)) << out;
+    std::unique_ptr<Assembly> cell;
+    ASSERT_EQ(BuildStackUnitCell(PETSC_COMM_SELF, c.d, c.s, c.arr, &cell), 0);
+    double n;
+    ASSERT_EQ(LatticePorosity(PETSC_COMM_SELF, *cell, &n), 0);
+    const double nodes = cell->Length()[0] * cell->Length()[1] * cell->Length()[2];
+    EXPECT_NEAR(j["lattice_porosity"].get<double>(), n, 0.1 / nodes) << args;
   }
 }
 
