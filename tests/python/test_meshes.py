@@ -69,8 +69,18 @@ def tet_volume(xyz, n):
 
 
 def mean_edge(xyz, elems):
-    edges = {tuple(sorted((n[i], n[j]))) for _, n in elems for i in range(4) for j in range(i + 1, 4)}
+    edges = {tuple(sorted((n[i], n[j]))) for _, n in elems for i in range(len(n)) for j in range(i + 1, len(n))}
     return float(np.mean([np.linalg.norm(xyz[a] - xyz[b]) for a, b in edges]))
+
+
+def check_size(xyz, groups, h):
+    """gmsh meets the size h on the surface (measured mean 0.99 h; 0.89 h on a sphere, denser near
+    its poles); its Delaunay interior points land farther apart (mean over all tet edges
+    1.18-1.30 h on the committed meshes)."""
+    surface = [e for (dim, _), es in groups.items() if dim == 2 for e in es]
+    tets = [e for (dim, _), es in groups.items() if dim == 3 for e in es]
+    assert 0.85 * h < mean_edge(xyz, surface) < 1.1 * h
+    assert 1.0 * h < mean_edge(xyz, tets) < 1.4 * h
 
 
 def polygon_deficit(n_across):
@@ -91,7 +101,7 @@ def test_cantilever_groups_volume_and_size(tmp_path):
     volume = sum(tet_volume(xyz, n) for _, n in groups[(3, 1)])
     exact = math.pi / 4 * 10
     assert volume < exact and (exact - volume) / exact < 1.5 * polygon_deficit(4), volume
-    assert 0.75 * 0.25 < mean_edge(xyz, groups[(3, 1)]) < 1.25 * 0.25
+    check_size(xyz, groups, 0.25)
 
 
 def test_tilted_fibre_in_msh22_with_lfea_size(tmp_path):
@@ -110,7 +120,7 @@ def test_tilted_fibre_in_msh22_with_lfea_size(tmp_path):
     volume = sum(tet_volume(xyz, n) for _, n in groups[(3, 1)])
     exact = math.pi * 6
     assert abs(volume - exact) / exact < 1.5 * polygon_deficit(4)  # h = 0.5 = d/4
-    assert 0.75 * 0.5 < mean_edge(xyz, groups[(3, 1)]) < 1.25 * 0.5
+    check_size(xyz, groups, 0.5)
 
 
 def test_cube_faces(tmp_path):
@@ -125,6 +135,7 @@ def test_cube_faces(tmp_path):
         nodes = {i for _, n in groups[(2, tag)] for i in n}
         assert nodes and all(abs(xyz[i][axis] - value) < 1e-9 for i in nodes)
     assert sum(tet_volume(xyz, n) for _, n in groups[(3, 1)]) == pytest.approx(8.0, rel=1e-12)
+    check_size(xyz, groups, 0.5)
 
 
 def test_sphere_volume(tmp_path):
@@ -136,6 +147,7 @@ def test_sphere_volume(tmp_path):
     volume = sum(tet_volume(xyz, n) for _, n in groups[(3, 1)])
     exact = 4 / 3 * math.pi
     assert (exact - volume) / exact < 3 * polygon_deficit(6)  # curved in two directions
+    check_size(xyz, groups, 2 / 6)
 
 
 def test_stack_positions_match_geometry(tmp_path):
