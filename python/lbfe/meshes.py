@@ -17,8 +17,9 @@ Kinds
 
 Element size: ``--elements-across N`` gives h = d / N (sphere: D / N, cube: A / N; 10-12 across a
 fibre diameter is the rule for linear tets in bending), or ``--lfea L --dx DX`` gives h = L DX (the
-FE/lattice size ratio, l_fea = 2 in the coupled method). Units are those of the numbers given:
-metres for physical runs, lattice units with ``--dx 1``; the file carries no unit.
+FE/lattice size ratio, l_fea = 2 in the coupled method). gmsh holds h on the surface; its Delaunay
+interior comes out coarser (mean tet edge 1.18-1.30 h, meshes/README.md). Units are those of the
+numbers given: metres for physical runs, lattice units with ``--dx 1``; the file carries no unit.
 
 Physical group contract (tests/python/test_meshes.py checks it; the FEM and coupling code find
 bodies and faces by these tags). Every tet is in exactly one 3-D group and every boundary triangle
