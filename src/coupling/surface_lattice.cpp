@@ -137,7 +137,9 @@ PetscErrorCode SurfaceLattice::Setup(const LatticeBox &box, PetscInt halo) {
   state_.assign(count, kFluid);
   near_.assign(count, 0);
   near_list_.clear();
-  bin_start_.assign(count + 1, 0);
+  bin_begin_.assign(count, 0);
+  bin_count_.assign(count, 0);
+  bin_touched_.clear();
   built_ = false;
   PetscFunctionReturn(0);
 }
@@ -276,14 +278,17 @@ void SurfaceLattice::Bin() {
   // Voxel r spans [origin + r, origin + r + 1] (closed) around node r; a triangle goes into every
   // voxel its bounding box touches, so a link, which lies in the two voxels of its end nodes,
   // finds every triangle it can cross in their bins.
-  const size_t count = state_.size();
-  std::fill(bin_start_.begin(), bin_start_.end(), 0);
+  for (Placed &pl : placed_)
+    for (int a = 0; a < 3; ++a) {
+      pl.lo[a] = std::min({pl.p[0][a], pl.p[1][a], pl.p[2][a]});
+      pl.hi[a] = std::max({pl.p[0][a], pl.p[1][a], pl.p[2][a]});
+    }
+  for (PetscInt r : bin_touched_) bin_count_[r] = 0;
+  bin_touched_.clear();
   auto range = [&](const Placed &pl, PetscInt lo[3], PetscInt hi[3]) {
     for (int a = 0; a < 3; ++a) {
-      const double mn = std::min({pl.p[0][a], pl.p[1][a], pl.p[2][a]}) - origin_[a];
-      const double mx = std::max({pl.p[0][a], pl.p[1][a], pl.p[2][a]}) - origin_[a];
-      lo[a] = std::max<PetscInt>(0, static_cast<PetscInt>(std::ceil(mn - 1.0 - 1e-9)));
-      hi[a] = std::min<PetscInt>(dim_[a] - 1, static_cast<PetscInt>(std::floor(mx + 1e-9)));
+      lo[a] = std::max<PetscInt>(0, static_cast<PetscInt>(std::ceil(pl.lo[a] - origin_[a] - 1.0 - 1e-9)));
+      hi[a] = std::min<PetscInt>(dim_[a] - 1, static_cast<PetscInt>(std::floor(pl.hi[a] - origin_[a] + 1e-9)));
     }
   };
   PetscInt lo[3], hi[3];
@@ -291,16 +296,26 @@ void SurfaceLattice::Bin() {
     range(pl, lo, hi);
     for (PetscInt z = lo[2]; z <= hi[2]; ++z)
       for (PetscInt y = lo[1]; y <= hi[1]; ++y)
-        for (PetscInt x = lo[0]; x <= hi[0]; ++x) ++bin_start_[Linear(x, y, z) + 1];
+        for (PetscInt x = lo[0]; x <= hi[0]; ++x) {
+          const PetscInt r = Linear(x, y, z);
+          if (bin_count_[r]++ == 0) bin_touched_.push_back(r);
+        }
   }
-  for (size_t i = 0; i < count; ++i) bin_start_[i + 1] += bin_start_[i];
-  bin_items_.resize(bin_start_[count]);
-  std::vector<PetscInt> fill(bin_start_.begin(), bin_start_.end() - 1);
+  PetscInt total = 0;
+  for (PetscInt r : bin_touched_) {
+    bin_begin_[r] = total;
+    total += bin_count_[r];
+    bin_count_[r] = 0;
+  }
+  bin_items_.resize(total);
   for (size_t t = 0; t < placed_.size(); ++t) {
     range(placed_[t], lo, hi);
     for (PetscInt z = lo[2]; z <= hi[2]; ++z)
       for (PetscInt y = lo[1]; y <= hi[1]; ++y)
-        for (PetscInt x = lo[0]; x <= hi[0]; ++x) bin_items_[fill[Linear(x, y, z)]++] = static_cast<PetscInt>(t);
+        for (PetscInt x = lo[0]; x <= hi[0]; ++x) {
+          const PetscInt r = Linear(x, y, z);
+          bin_items_[bin_begin_[r] + bin_count_[r]++] = static_cast<PetscInt>(t);
+        }
   }
   stamp_.assign(placed_.size(), 0);
   stamp_value_ = 0;
@@ -310,36 +325,40 @@ void SurfaceLattice::Bin() {
   for (PetscInt r : near_list_) near_[r] = 0;
   near_list_.clear();
   for (const Placed &pl : placed_) {
-    for (int bit = 0; bit < 2; ++bit) {
-      const double margin = bit == 0 ? 0.6 : 1.05;
-      for (int a = 0; a < 3; ++a) {
-        const double mn = std::min({pl.p[0][a], pl.p[1][a], pl.p[2][a]}) - origin_[a] - 0.5;
-        const double mx = std::max({pl.p[0][a], pl.p[1][a], pl.p[2][a]}) - origin_[a] - 0.5;
-        lo[a] = std::max<PetscInt>(0, static_cast<PetscInt>(std::ceil(mn - margin)));
-        hi[a] = std::min<PetscInt>(dim_[a] - 1, static_cast<PetscInt>(std::floor(mx + margin)));
-      }
-      const uint8_t mask = static_cast<uint8_t>(1u << bit);
-      for (PetscInt z = lo[2]; z <= hi[2]; ++z)
-        for (PetscInt y = lo[1]; y <= hi[1]; ++y)
-          for (PetscInt x = lo[0]; x <= hi[0]; ++x) {
-            const PetscInt r = Linear(x, y, z);
-            if (!near_[r]) near_list_.push_back(r);
-            near_[r] |= mask;
-          }
+    double in_lo[3], in_hi[3];
+    for (int a = 0; a < 3; ++a) {
+      const double mn = pl.lo[a] - origin_[a] - 0.5, mx = pl.hi[a] - origin_[a] - 0.5;
+      lo[a] = std::max<PetscInt>(0, static_cast<PetscInt>(std::ceil(mn - 1.05)));
+      hi[a] = std::min<PetscInt>(dim_[a] - 1, static_cast<PetscInt>(std::floor(mx + 1.05)));
+      in_lo[a] = mn - 0.6;
+      in_hi[a] = mx + 0.6;
     }
+    for (PetscInt z = lo[2]; z <= hi[2]; ++z)
+      for (PetscInt y = lo[1]; y <= hi[1]; ++y)
+        for (PetscInt x = lo[0]; x <= hi[0]; ++x) {
+          const PetscInt r = Linear(x, y, z);
+          const bool band = x >= in_lo[0] && x <= in_hi[0] && y >= in_lo[1] && y <= in_hi[1] && z >= in_lo[2] &&
+                            z <= in_hi[2];
+          if (!near_[r]) near_list_.push_back(r);
+          near_[r] |= band ? 3u : 2u;
+        }
   }
 }
 
-void SurfaceLattice::Gather(const PetscInt *nodes, int count, std::vector<PetscInt> *placed) const {
+void SurfaceLattice::Gather(const PetscInt *nodes, int count, const Vec3 &lo, const Vec3 &hi,
+                            std::vector<PetscInt> *placed) const {
   placed->clear();
   ++stamp_value_;
   for (int i = 0; i < count; ++i)
-    for (PetscInt k = bin_start_[nodes[i]]; k < bin_start_[nodes[i] + 1]; ++k) {
+    for (PetscInt k = bin_begin_[nodes[i]], e = k + bin_count_[nodes[i]]; k < e; ++k) {
       const PetscInt t = bin_items_[k];
-      if (stamp_[t] != stamp_value_) {
-        stamp_[t] = stamp_value_;
-        placed->push_back(t);
-      }
+      if (stamp_[t] == stamp_value_) continue;
+      stamp_[t] = stamp_value_;
+      const Placed &pl = placed_[t];
+      if (pl.hi[0] < lo[0] || pl.lo[0] > hi[0] || pl.hi[1] < lo[1] || pl.lo[1] > hi[1] || pl.hi[2] < lo[2] ||
+          pl.lo[2] > hi[2])
+        continue;
+      placed->push_back(t);
     }
 }
 
@@ -400,18 +419,83 @@ PetscErrorCode SurfaceLattice::Build(const TriangleSurface &s) {
   PetscFunctionReturn(0);
 }
 
+void SurfaceLattice::ClassifyRun(PetscInt first, PetscInt last, bool from_below, std::vector<PetscInt> *tris,
+                                 std::vector<std::pair<double, PetscInt>> *crossings) {
+  // Column segment from the lower end (anchor below the run, or the run's first node) upwards.
+  const PetscInt sz = dim_[0] * dim_[1];
+  const PetscInt lower = from_below ? first - sz : first, upper = from_below ? last : last + sz;
+  const PetscInt len = (upper - lower) / sz;
+  PetscInt cells[64];
+  int count = 0;
+  for (PetscInt r = lower; r <= upper && count < 64; r += sz) cells[count++] = r;
+  const PetscInt lx = lower % dim_[0], ly = (lower / dim_[0]) % dim_[1], lz = lower / sz;
+  const Vec3 o = Position(lx, ly, lz);
+  Gather(cells, count, o, {o[0], o[1], o[2] + static_cast<double>(len)}, tris);
+  crossings->clear();
+  const int up[3] = {0, 0, 1};
+  for (PetscInt t : *tris) {
+    double tc;
+    Vec3 w;
+    if (CrossLine(o, up, placed_[t].p, &tc, &w) && tc >= 0 && tc < static_cast<double>(len))
+      crossings->push_back({tc, placed_[t].body});
+  }
+  std::sort(crossings->begin(), crossings->end());
+  // Parity per body with the column scan's half-open rule: node at height m is inside b when the
+  // anchor is and an even number of b's crossings lie in [anchor, m) (or [m, anchor) from above).
+  std::vector<PetscInt> inside;
+  auto toggle = [&](PetscInt b) {
+    auto it = std::find(inside.begin(), inside.end(), b);
+    if (it == inside.end()) inside.push_back(b);
+    else inside.erase(it);
+  };
+  const int32_t anchor = state_[from_below ? lower : upper];
+  if (anchor >= 0) inside.push_back(anchor);
+  if (from_below) {
+    size_t next = 0;
+    for (PetscInt m = 1; m <= len; ++m) {
+      for (; next < crossings->size() && (*crossings)[next].first < static_cast<double>(m); ++next)
+        toggle((*crossings)[next].second);
+      state_[lower + m * sz] = inside.empty() ? kFluid : *std::min_element(inside.begin(), inside.end());
+    }
+  } else {
+    PetscInt next = static_cast<PetscInt>(crossings->size()) - 1;
+    for (PetscInt m = len - 1; m >= 0; --m) {
+      for (; next >= 0 && (*crossings)[next].first >= static_cast<double>(m); --next) toggle((*crossings)[next].second);
+      state_[lower + m * sz] = inside.empty() ? kFluid : *std::min_element(inside.begin(), inside.end());
+    }
+  }
+}
+
 PetscErrorCode SurfaceLattice::ReclassifyNear() {
   PetscFunctionBeginUser;
-  // A node within reach of the moved surface takes its state from the nearest node along an axis
-  // that the surface cannot have reached (unchanged state), flipped once per crossing of each body
-  // between the two (parity is per body, so touching bodies do not interfere).
+  // A node within reach of the moved surface takes its state from a node the surface cannot have
+  // reached (unchanged state), flipped once per crossing of each body between the two (parity is
+  // per body, so touching bodies do not interfere). Band nodes are taken in runs along z, anchored
+  // below or above the run; a run reaching both ends of the region falls back to the nearest
+  // anchor along any axis, node by node.
+  const PetscInt sz = dim_[0] * dim_[1];
   std::vector<PetscInt> band;
   for (PetscInt r : near_list_)
-    if (near_[r] & 1u) band.push_back(r);
-  std::vector<PetscInt> cells, tris, inside;
-  const PetscInt stride[3] = {1, dim_[0], dim_[0] * dim_[1]};
-  for (PetscInt r : band) {
-    const PetscInt c[3] = {r % dim_[0], (r / dim_[0]) % dim_[1], r / (dim_[0] * dim_[1])};
+    if (near_[r] & 1u) band.push_back((r % sz) * dim_[2] + r / sz);  // column-major key
+  std::sort(band.begin(), band.end());
+  std::vector<PetscInt> tris, isolated;
+  std::vector<std::pair<double, PetscInt>> crossings;
+  for (size_t b = 0; b < band.size();) {
+    size_t e = b + 1;
+    while (e < band.size() && band[e] == band[e - 1] + 1 && band[e] / dim_[2] == band[b] / dim_[2]) ++e;
+    const PetscInt col = band[b] / dim_[2], z0 = band[b] % dim_[2], z1 = band[e - 1] % dim_[2];
+    const PetscInt first = z0 * sz + col, last = z1 * sz + col;
+    if (z0 > 0 && state_[first - sz] != kUnknown && z1 - z0 < 62) ClassifyRun(first, last, true, &tris, &crossings);
+    else if (z1 + 1 < dim_[2] && state_[last + sz] != kUnknown && z1 - z0 < 62)
+      ClassifyRun(first, last, false, &tris, &crossings);
+    else
+      for (PetscInt z = z0; z <= z1; ++z) isolated.push_back(z * sz + col);
+    b = e;
+  }
+  std::vector<PetscInt> cells, inside;
+  const PetscInt stride[3] = {1, dim_[0], sz};
+  for (PetscInt r : isolated) {
+    const PetscInt c[3] = {r % dim_[0], (r / dim_[0]) % dim_[1], r / sz};
     PetscInt best = PETSC_MAX_INT, best_axis = -1, best_sign = 0;
     for (int a = 0; a < 3; ++a)
       for (int sg = -1; sg <= 1; sg += 2)
@@ -434,13 +518,15 @@ PetscErrorCode SurfaceLattice::ReclassifyNear() {
     const PetscInt lower = best_sign > 0 ? r : anchor;
     cells.clear();
     for (PetscInt k = 0; k <= best; ++k) cells.push_back(lower + k * stride[best_axis]);
-    Gather(cells.data(), static_cast<int>(cells.size()), &tris);
-    inside.clear();
-    if (state_[anchor] >= 0) inside.push_back(state_[anchor]);
     int d[3] = {0, 0, 0};
     d[best_axis] = 1;
-    const PetscInt lc[3] = {lower % dim_[0], (lower / dim_[0]) % dim_[1], lower / (dim_[0] * dim_[1])};
+    const PetscInt lc[3] = {lower % dim_[0], (lower / dim_[0]) % dim_[1], lower / sz};
     const Vec3 o = Position(lc[0], lc[1], lc[2]);
+    Vec3 end = o;
+    end[best_axis] += static_cast<double>(best);
+    Gather(cells.data(), static_cast<int>(cells.size()), o, end, &tris);
+    inside.clear();
+    if (state_[anchor] >= 0) inside.push_back(state_[anchor]);
     // Crossings in [lower, upper): the same half-open rule as the column scan.
     for (PetscInt t : tris) {
       double tc;
@@ -480,7 +566,9 @@ PetscErrorCode SurfaceLattice::FindLinks() {
                  ") next to owned fluid could not be classified: increase the SurfaceLattice halo",
                  g[0], g[1], g[2]);
       const PetscInt ends[2] = {r, rn};
-      Gather(ends, 2, &tris);
+      Vec3 lo = o, hi = o;
+      for (int a = 0; a < 3; ++a) (kVelocity[i][a] > 0 ? hi : lo)[a] += kVelocity[i][a];
+      Gather(ends, 2, lo, hi, &tris);
       CutLink best{g, i, PETSC_MAX_REAL, -1, {0, 0, 0}, {0, 0, 0}, b};
       for (PetscInt t : tris) {
         if (placed_[t].body != b) continue;
@@ -503,13 +591,6 @@ PetscErrorCode SurfaceLattice::FindLinks() {
       links_.push_back(best);
     }
   }
-  // A deterministic order (by node, then direction) independent of the triangle order and ranks.
-  std::sort(links_.begin(), links_.end(), [](const CutLink &a, const CutLink &b) {
-    if (a.node[2] != b.node[2]) return a.node[2] < b.node[2];
-    if (a.node[1] != b.node[1]) return a.node[1] < b.node[1];
-    if (a.node[0] != b.node[0]) return a.node[0] < b.node[0];
-    return a.dir < b.dir;
-  });
   PetscFunctionReturn(0);
 }
 
@@ -524,8 +605,8 @@ bool SurfaceLattice::ClosestOnBody(PetscInt r, PetscInt body, FlippedNode *out) 
         if (x >= 0 && y >= 0 && z >= 0 && x < dim_[0] && y < dim_[1] && z < dim_[2]) cells[n++] = Linear(x, y, z);
       }
   std::vector<PetscInt> tris;
-  Gather(cells, n, &tris);
   const Vec3 p = Position(rx, ry, rz);
+  Gather(cells, n, {p[0] - 1.5, p[1] - 1.5, p[2] - 1.5}, {p[0] + 1.5, p[1] + 1.5, p[2] + 1.5}, &tris);
   double best = PETSC_MAX_REAL;
   for (PetscInt t : tris) {
     const Placed &pl = placed_[t];

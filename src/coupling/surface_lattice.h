@@ -98,6 +98,7 @@ class SurfaceLattice {
  private:
   struct Placed {  // a triangle, or its periodic image, near the region
     std::array<Vec3, 3> p;
+    Vec3 lo, hi;  // bounding box
     Vec3 shift;
     PetscInt tri, body;
   };
@@ -117,8 +118,13 @@ class SurfaceLattice {
   }
   Index3 Global(PetscInt rx, PetscInt ry, PetscInt rz) const;
   bool Owned(PetscInt rx, PetscInt ry, PetscInt rz) const;
-  // Triangles binned in the voxels of the given region nodes, each once (uses stamp_).
-  void Gather(const PetscInt *nodes, int count, std::vector<PetscInt> *placed) const;
+  // Triangles binned in the voxels of the given region nodes, each once (uses stamp_), whose
+  // bounding box meets [lo, hi].
+  void Gather(const PetscInt *nodes, int count, const Vec3 &lo, const Vec3 &hi, std::vector<PetscInt> *placed) const;
+  // States of a run of region nodes along z, from the state of the node below it (or above, when
+  // from_below is false) and the parity of crossings of the column between them.
+  void ClassifyRun(PetscInt first, PetscInt last, bool from_below, std::vector<PetscInt> *scratch,
+                   std::vector<std::pair<double, PetscInt>> *crossings);
 
   LatticeBox box_;
   PetscInt halo_ = 0;
@@ -128,7 +134,9 @@ class SurfaceLattice {
   std::vector<uint8_t> near_;        // bit 0: within reach of a moved triangle; bit 1: may own a link
   std::vector<PetscInt> near_list_;  // region nodes with near_ != 0
   std::vector<Placed> placed_;
-  std::vector<PetscInt> bin_start_, bin_items_;  // CSR: placed triangles per voxel
+  // Placed triangles per voxel: bin_items_[bin_begin_[r] .. bin_begin_[r] + bin_count_[r]); only the
+  // voxels in bin_touched_ are non-empty (reset one by one, so binning costs O(triangles)).
+  std::vector<PetscInt> bin_begin_, bin_count_, bin_items_, bin_touched_;
   mutable std::vector<PetscInt> stamp_;
   mutable PetscInt stamp_value_ = 0;
   std::vector<CutLink> links_;

@@ -1,0 +1,99 @@
+#include "coupling/fe_surface.h"
+
+#include "coupling/element_size.h"
+
+namespace lbfe::coupling {
+
+PetscErrorCode SourceFromSolid(const fem::SolidSurface &surface, const MeshPlacement &place, SourceSurface *out) {
+  PetscFunctionBeginUser;
+  const auto &ids = surface.Vertices();
+  const auto &X = surface.ReferencePositions();
+  const auto &u = surface.Displacements();
+  const auto &v = surface.Velocities();
+  PetscCheck(X.size() == 3 * ids.size() && u.size() == X.size() && v.size() == X.size(), PETSC_COMM_SELF,
+             PETSC_ERR_ORDER, "SolidSurface has %zu vertices but %zu/%zu/%zu position values: call Build and Update first",
+             ids.size(), X.size(), u.size(), v.size());
+  out->vertex = ids;
+  out->x.resize(ids.size());
+  out->v.resize(ids.size());
+  const double to_lu_velocity = place.units.ToLatticeVelocity(1.0);
+  for (size_t j = 0; j < ids.size(); ++j)
+    for (int a = 0; a < 3; ++a) {
+      out->x[j][a] = place.units.ToLatticeLength(X[3 * j + a] + u[3 * j + a]) + place.offset[a];
+      out->v[j][a] = v[3 * j + a] * to_lu_velocity;
+    }
+  out->tri.clear();
+  out->body.clear();
+  for (const auto &t : surface.Triangles()) {
+    out->tri.push_back(t.v);
+    out->body.push_back(t.body);
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CoupledSolid::Setup(lbm::LatticeFluid &fluid, const std::array<bool, 3> &periodic,
+                                   fem::SolidSurface &surface, fem::TimeIntegrator &solid, const MeshPlacement &place,
+                                   const CouplingParameters &p, Timers &timers) {
+  PetscFunctionBeginUser;
+  fluid_ = &fluid;
+  surface_ = &surface;
+  solid_ = &solid;
+  timers_ = &timers;
+  place_ = place;
+  ScopedTimer t(timers, Module::Coupling);
+  SourceSurface mine;
+  PetscCall(SourceFromSolid(surface, place, &mine));
+  // l_fea on the surface as it is meshed (REFERENCES §3).
+  TriangleSurface own;
+  own.x = mine.x;
+  own.v = mine.v;
+  for (const auto &tri : mine.tri) own.tri.push_back({mine.Find(tri[0]), mine.Find(tri[1]), mine.Find(tri[2])});
+  own.body = mine.body;
+  EdgeStats stats;
+  bool warned;
+  PetscCall(SurfaceEdgeStats(fluid.Comm(), own, &stats));
+  PetscCall(CheckElementSize(fluid.Comm(), stats, p.l_fea, p.l_fea_tolerance, &warned));
+  mean_edge_ = stats.mean;
+  PetscCall(coupling_.Setup(fluid, periodic, p));
+  PetscCall(coupling_.Start(mine));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CoupledSolid::Step() {
+  PetscFunctionBeginUser;
+  // 1. Fluid with bounce-back at u_b(t_n); link forces collected every LB step.
+  for (PetscInt k = 0; k < coupling_.Parameters().lb_steps_per_fe; ++k) {
+    {
+      ScopedTimer t(*timers_, Module::LBM);
+      PetscCall(fluid_->Step());
+    }
+    ScopedTimer t(*timers_, Module::Coupling);
+    PetscCall(coupling_.CollectLinkForces());
+  }
+  // 2. Averaged forces to the ranks holding the vertices, in newtons, for the next solid step.
+  {
+    ScopedTimer t(*timers_, Module::Coupling);
+    PetscCall(coupling_.TotalForce(&last_force_));
+    std::vector<PetscInt> ids;
+    std::vector<Vec3> f;
+    PetscCall(coupling_.ReturnForces(&ids, &f));
+    std::vector<double> newton(3 * f.size());
+    for (size_t j = 0; j < f.size(); ++j)
+      for (int a = 0; a < 3; ++a) newton[3 * j + a] = place_.units.Force(f[j][a]);
+    PetscCall(surface_->AddNodalForces(ids, newton));
+  }
+  // 3. Newmark step; the surface's new X + u and v.
+  {
+    ScopedTimer t(*timers_, Module::FE);
+    PetscCall(solid_->Step());
+    PetscCall(surface_->Update(*solid_));
+  }
+  // 4. Move the surface on the lattice: re-flag, cover/uncover, links at u_b(t_{n+1}).
+  ScopedTimer t(*timers_, Module::Coupling);
+  SourceSurface mine;
+  PetscCall(SourceFromSolid(*surface_, place_, &mine));
+  PetscCall(coupling_.Move(mine));
+  PetscFunctionReturn(0);
+}
+
+}  // namespace lbfe::coupling

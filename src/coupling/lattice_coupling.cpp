@@ -1,0 +1,184 @@
+#include "coupling/lattice_coupling.h"
+
+#include <algorithm>
+
+#include "coupling/transfer.h"
+
+namespace lbfe::coupling {
+
+static_assert(kQ == lbm::kQ, "coupling and lbm use the same D3Q19 numbering");
+
+namespace {
+constexpr bool SameVelocities() {
+  for (int i = 0; i < kQ; ++i)
+    for (int a = 0; a < 3; ++a)
+      if (kVelocity[i][a] != lbm::kC[i][a]) return false;
+  return true;
+}
+}  // namespace
+
+PetscErrorCode ReadCouplingOptions(OptionsBlock &opts, CouplingParameters *p) {
+  PetscFunctionBeginUser;
+  PetscCall(opts.Real("-coupling_l_fea", "intended FE surface element size in lattice spacings (Khan & Aidun: 2)",
+                      &p->l_fea, 0.0, PETSC_MAX_REAL, true));
+  PetscCall(opts.Int("-coupling_lb_steps_per_fe", "LB steps per FE step (link forces averaged over them)",
+                     &p->lb_steps_per_fe, 1));
+  PetscCall(opts.Real("-coupling_max_motion",
+                      "largest surface motion per step, lattice spacings (above it the run stops)", &p->max_motion,
+                      0.0, 0.5, true));
+  PetscCall(opts.Int("-coupling_halo", "lattice nodes beyond each rank's block in the surface flags", &p->halo, 2,
+                     64));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode LatticeCoupling::Setup(lbm::LatticeFluid &fluid, const std::array<bool, 3> &periodic,
+                                      const CouplingParameters &p) {
+  PetscFunctionBeginUser;
+  PetscCheck(SameVelocities(), PETSC_COMM_SELF, PETSC_ERR_PLIB, "coupling and lbm D3Q19 tables differ");
+  fluid_ = &fluid;
+  params_ = p;
+  LatticeBox box;
+  PetscInt start[3], size[3];
+  fluid.Ownership(start, size);
+  const PetscInt *n = fluid.Size();
+  for (int a = 0; a < 3; ++a) {
+    box.n[a] = n[a];
+    box.lo[a] = start[a];
+    box.hi[a] = start[a] + size[a];
+    box.periodic[a] = periodic[a];
+  }
+  PetscCall(lattice_.Setup(box, p.halo));
+  PetscCall(exchange_.Setup(fluid.Comm(), box, p.halo));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode LatticeCoupling::SetLinks() {
+  PetscFunctionBeginUser;
+  const auto &links = lattice_.Links();
+  std::vector<Vec3> ub;
+  LinkVelocities(local_, links, &ub);
+  std::vector<lbm::CutLink> out(links.size());
+  for (size_t l = 0; l < links.size(); ++l) {
+    out[l].node = links[l].node;
+    out[l].dir = links[l].dir;
+    out[l].q = links[l].q;
+    out[l].u_wall = ub[l];
+  }
+  PetscCall(fluid_->SetMovingLinks(out));
+  counters_.links = static_cast<PetscInt>(links.size());
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode LatticeCoupling::Start(const SourceSurface &mine) {
+  PetscFunctionBeginUser;
+  PetscCheck(fluid_, PETSC_COMM_SELF, PETSC_ERR_ORDER, "LatticeCoupling::Start called before Setup");
+  PetscCall(exchange_.Route(mine, true, &local_));
+  PetscCall(lattice_.Build(local_));
+  const LatticeBox &b = lattice_.Box();
+  double discard[3];
+  for (PetscInt k = b.lo[2]; k < b.hi[2]; ++k)
+    for (PetscInt j = b.lo[1]; j < b.hi[1]; ++j)
+      for (PetscInt i = b.lo[0]; i < b.hi[0]; ++i)
+        if (lattice_.BodyAt({i, j, k}) >= 0) PetscCall(fluid_->CoverNode({i, j, k}, discard));
+  vertex_force_.assign(local_.x.size(), Vec3{0, 0, 0});
+  total_ = {0, 0, 0};
+  collected_steps_ = 0;
+  previous_ids_ = mine.vertex;
+  previous_x_ = mine.x;
+  counters_.received_triangles = exchange_.ReceivedTriangles();
+  PetscCall(SetLinks());
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode LatticeCoupling::CollectLinkForces() {
+  PetscFunctionBeginUser;
+  const auto &f = fluid_->MovingLinkForces();
+  const auto &links = lattice_.Links();
+  PetscCheck(f.size() == links.size(), PETSC_COMM_SELF, PETSC_ERR_PLIB,
+             "the fluid returned %zu link forces for %zu links", f.size(), links.size());
+  std::vector<Vec3> force(f.begin(), f.end());
+  SpreadLinkForces(local_, links, force, &vertex_force_);
+  for (const auto &x : force)
+    for (int a = 0; a < 3; ++a) total_[a] += x[a];
+  ++collected_steps_;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode LatticeCoupling::TotalForce(Vec3 *force) const {
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Allreduce(total_.data(), force->data(), 3, MPI_DOUBLE, MPI_SUM, fluid_->Comm()));
+  const double steps = std::max<PetscInt>(1, collected_steps_);
+  for (int a = 0; a < 3; ++a) (*force)[a] /= steps;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode LatticeCoupling::ReturnForces(std::vector<PetscInt> *ids, std::vector<Vec3> *forces) {
+  PetscFunctionBeginUser;
+  PetscCheck(collected_steps_ > 0, PETSC_COMM_SELF, PETSC_ERR_ORDER,
+             "LatticeCoupling::ReturnForces without a fluid step since the last call");
+  const double inv = 1.0 / static_cast<double>(collected_steps_);
+  for (auto &f : vertex_force_)
+    for (int a = 0; a < 3; ++a) f[a] *= inv;
+  PetscCall(exchange_.ReturnForces(vertex_force_, ids, forces));
+  std::fill(vertex_force_.begin(), vertex_force_.end(), Vec3{0, 0, 0});
+  total_ = {0, 0, 0};
+  collected_steps_ = 0;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode LatticeCoupling::Move(const SourceSurface &mine) {
+  PetscFunctionBeginUser;
+  PetscCheck(collected_steps_ == 0, PETSC_COMM_SELF, PETSC_ERR_ORDER,
+             "LatticeCoupling::Move before ReturnForces: the link forces of the last steps would be lost");
+  // 1. Motion since the last position, on the ranks that hold the vertices.
+  std::vector<Vec3> before, after;
+  for (size_t j = 0; j < mine.vertex.size(); ++j) {
+    auto it = std::lower_bound(previous_ids_.begin(), previous_ids_.end(), mine.vertex[j]);
+    if (it == previous_ids_.end() || *it != mine.vertex[j]) continue;
+    before.push_back(previous_x_[it - previous_ids_.begin()]);
+    after.push_back(mine.x[j]);
+  }
+  PetscCall(CheckSurfaceMotion(fluid_->Comm(), before, after, params_.max_motion, &counters_.max_motion));
+  previous_ids_ = mine.vertex;
+  previous_x_ = mine.x;
+  // 2. The triangles near each rank, re-flagged locally (unless nothing moved: then the same
+  // triangles arrive in the same order, and only their velocities are new).
+  PetscCall(exchange_.Route(mine, false, &local_));
+  counters_.received_triangles = exchange_.ReceivedTriangles();
+  if (counters_.max_motion == 0) {
+    vertex_force_.assign(local_.x.size(), Vec3{0, 0, 0});
+    counters_.covered = counters_.uncovered = 0;
+    PetscCall(SetLinks());
+    PetscFunctionReturn(0);
+  }
+  PetscCall(lattice_.Update(local_));
+  // 3. Covered nodes give their momentum to the solid; uncovered ones start at f^eq(rho_bar, u_s) and
+  // take rho_bar u_s from it (REFERENCES §1).
+  vertex_force_.assign(local_.x.size(), Vec3{0, 0, 0});
+  std::vector<Vec3> impulse;
+  for (const FlippedNode &f : lattice_.Covered()) {
+    double m[3];
+    PetscCall(fluid_->CoverNode(f.node, m));
+    impulse.push_back({m[0], m[1], m[2]});
+  }
+  SpreadNodeImpulses(local_, lattice_.Covered(), impulse, &vertex_force_);
+  for (const auto &x : impulse)
+    for (int a = 0; a < 3; ++a) total_[a] += x[a];
+  impulse.clear();
+  for (const FlippedNode &f : lattice_.Uncovered()) {
+    const Vec3 us = SurfaceVelocity(local_, f.tri, f.w);
+    double rho_bar;
+    PetscCall(fluid_->UncoverNode(f.node, us.data(), &rho_bar));
+    impulse.push_back({-rho_bar * us[0], -rho_bar * us[1], -rho_bar * us[2]});
+  }
+  SpreadNodeImpulses(local_, lattice_.Uncovered(), impulse, &vertex_force_);
+  for (const auto &x : impulse)
+    for (int a = 0; a < 3; ++a) total_[a] += x[a];
+  counters_.covered = static_cast<PetscInt>(lattice_.Covered().size());
+  counters_.uncovered = static_cast<PetscInt>(lattice_.Uncovered().size());
+  // 4. Links at the new position with u_b(t_{n+1}).
+  PetscCall(SetLinks());
+  PetscFunctionReturn(0);
+}
+
+}  // namespace lbfe::coupling

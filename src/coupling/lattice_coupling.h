@@ -1,0 +1,78 @@
+// The lattice side of the LB–FE coupling (REFERENCES §1, §3): a moving triangulated surface, held
+// by whichever ranks hold it (SourceSurface, lattice units), drives the fluid's moving-wall links;
+// the link forces and the momentum of covered and uncovered nodes go back to those ranks as vertex
+// forces. One coupled step (staggered, MacMeccan et al. 2009):
+//   1. fluid steps with bounce-back at u_b(t_n)       (LatticeFluid::Step, then CollectLinkForces)
+//   2. vertex forces to their source ranks             (ReturnForces; the caller hands them to the solid)
+//   3. the solid steps; its new surface comes back     (the caller)
+//   4. Move: motion check, route, re-flag near the surface, cover/uncover in the fluid, new links
+//      with u_b(t_{n+1}).
+// The FE-specific part (SI units, fem::SolidSurface) is in coupling/fe_surface.h.
+#pragma once
+
+#include <petscsys.h>
+
+#include "core/options.h"
+#include "coupling/surface_exchange.h"
+#include "coupling/surface_lattice.h"
+#include "lbm/lattice.h"
+
+namespace lbfe::coupling {
+
+struct CouplingParameters {
+  double l_fea = 2.0;           // intended FE element size / lattice spacing
+  double l_fea_tolerance = 0.5; // warn when the mean surface edge is off l_fea by more (relative)
+  PetscInt lb_steps_per_fe = 1; // LB steps per FE step (forces averaged over them)
+  double max_motion = 0.5;      // largest surface motion per FE step (lattice spacings)
+  PetscInt halo = 4;            // nodes beyond each rank's block kept in the node states
+};
+
+// -coupling_l_fea, -coupling_lb_steps_per_fe, -coupling_max_motion, -coupling_halo.
+PetscErrorCode ReadCouplingOptions(OptionsBlock &opts, CouplingParameters *p);
+
+struct CouplingCounters {
+  PetscInt links = 0, covered = 0, uncovered = 0;  // this rank, last Move (links: current)
+  PetscInt received_triangles = 0;
+  double max_motion = 0;                           // lattice spacings, last Move (all ranks)
+};
+
+class LatticeCoupling {
+ public:
+  // `periodic`: the fluid's periodic axes (as given to LatticeFluid::Setup).
+  PetscErrorCode Setup(lbm::LatticeFluid &fluid, const std::array<bool, 3> &periodic, const CouplingParameters &p);
+  // Collective. Routes every body reaching each rank, flags its nodes, covers the solid ones in the
+  // fluid (their populations are discarded: the start state), sets the links at u_b(t_0).
+  PetscErrorCode Start(const SourceSurface &mine);
+  // After each LatticeFluid::Step: adds the link forces of that step to the vertex forces.
+  PetscErrorCode CollectLinkForces();
+  // Collective. The vertex forces gathered since the last call, averaged per LB step (lattice units),
+  // summed onto the ranks that sent the vertices; also resets them.
+  PetscErrorCode ReturnForces(std::vector<PetscInt> *ids, std::vector<Vec3> *forces);
+  // Collective. The surface's new position and velocity.
+  PetscErrorCode Move(const SourceSurface &mine);
+
+  // Sum over ranks of the force the fluid put on the surface in the LB steps since the last
+  // ReturnForces, per LB step (links + covered/uncovered), lattice units; collective.
+  PetscErrorCode TotalForce(Vec3 *force) const;
+  const CouplingCounters &Counters() const { return counters_; }
+  const SurfaceLattice &Lattice() const { return lattice_; }
+  const TriangleSurface &LocalSurface() const { return local_; }
+  const CouplingParameters &Parameters() const { return params_; }
+
+ private:
+  PetscErrorCode SetLinks();
+
+  lbm::LatticeFluid *fluid_ = nullptr;
+  CouplingParameters params_;
+  SurfaceLattice lattice_;
+  SurfaceExchange exchange_;
+  TriangleSurface local_;
+  std::vector<Vec3> vertex_force_;  // accumulated impulse per local vertex
+  Vec3 total_{0, 0, 0};             // accumulated impulse on this rank
+  PetscInt collected_steps_ = 0;
+  std::vector<PetscInt> previous_ids_;  // source-side positions at the last Move (motion check)
+  std::vector<Vec3> previous_x_;
+  CouplingCounters counters_;
+};
+
+}  // namespace lbfe::coupling

@@ -1,0 +1,53 @@
+#include "coupling/solid_body.h"
+
+namespace lbfe::coupling {
+
+SolidBody::~SolidBody() {
+  integrator.reset();
+  (void)VecDestroy(&load_);
+}
+
+PetscErrorCode SolidBody::Setup(MPI_Comm comm, const SolidBodySpec &spec) {
+  DM dm;
+  PetscFunctionBeginUser;
+  PetscCall(fem::LoadMesh(comm, spec.mesh, spec.groups, spec.partitioner, &dm));
+  PetscCall(solid.Setup(dm, spec.material));
+  for (PetscInt tag : spec.clamped_faces) PetscCall(solid.AddDirichlet(tag, {true, true, true}));
+  PetscCall(solid.CreateVector(&load_));
+  if (spec.body_force[0] != 0 || spec.body_force[1] != 0 || spec.body_force[2] != 0)
+    PetscCall(solid.AddBodyForce(spec.body_force.data(), load_));
+  PetscCall(fem::CreateIntegrator(solid, spec.newmark, load_, &integrator));
+  PetscCall(integrator->Initialize(nullptr, nullptr));
+  PetscCall(surface.Build(solid));
+  PetscCall(surface.Update(*integrator));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SolidBody::Momentum(PetscReal p[3]) const {
+  Vec mv;
+  PetscFunctionBeginUser;
+  PetscCall(VecDuplicate(integrator->Velocity(), &mv));
+  PetscCall(VecPointwiseMult(mv, solid.LumpedMass(), integrator->Velocity()));
+  PetscCall(VecStrideSum(mv, 0, &p[0]));
+  PetscCall(VecStrideSum(mv, 1, &p[1]));
+  PetscCall(VecStrideSum(mv, 2, &p[2]));
+  PetscCall(VecDestroy(&mv));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SolidBody::Mass(PetscReal *m) const {
+  PetscFunctionBeginUser;
+  PetscCall(VecStrideSum(solid.LumpedMass(), 0, m));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SolidBody::MeanVelocity(PetscReal v[3]) const {
+  PetscReal m;
+  PetscFunctionBeginUser;
+  PetscCall(Momentum(v));
+  PetscCall(Mass(&m));
+  for (int a = 0; a < 3; ++a) v[a] /= m;
+  PetscFunctionReturn(0);
+}
+
+}  // namespace lbfe::coupling
