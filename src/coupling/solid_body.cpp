@@ -1,5 +1,7 @@
 #include "coupling/solid_body.h"
 
+#include <cmath>
+
 namespace lbfe::coupling {
 
 SolidBody::~SolidBody() {
@@ -47,6 +49,30 @@ PetscErrorCode SolidBody::MeanVelocity(PetscReal v[3]) const {
   PetscCall(Momentum(v));
   PetscCall(Mass(&m));
   for (int a = 0; a < 3; ++a) v[a] /= m;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode BuildVolumeMatchedSphere(MPI_Comm comm, const std::string &mesh, double radius,
+                                        const std::array<double, 3> &centre, double l_fea, SolidBodySpec spec,
+                                        std::unique_ptr<SolidBody> *body, double *volume_ratio) {
+  PetscFunctionBeginUser;
+  const double target = 4.0 / 3.0 * M_PI * radius * radius * radius;
+  double diameter = 2 * radius, volume = 0;
+  spec.mesh = mesh;
+  spec.groups = {{3, 1, "body_0"}, {2, 1001, "lateral_0"}};
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    PetscCall(fem::GenerateMesh(comm,
+                                {"sphere", "--diameter", std::to_string(diameter), "--centre", std::to_string(centre[0]),
+                                 std::to_string(centre[1]), std::to_string(centre[2]), "--lfea", std::to_string(l_fea),
+                                 "--dx", "1"},
+                                mesh));
+    body->reset();
+    *body = std::make_unique<SolidBody>();
+    PetscCall((*body)->Setup(comm, spec));
+    PetscCall((*body)->solid.Volume(&volume));
+    diameter *= std::cbrt(target / volume);
+  }
+  *volume_ratio = volume / target;
   PetscFunctionReturn(0);
 }
 

@@ -47,4 +47,13 @@ class SolidBody {
   Vec load_ = nullptr;
 };
 
+// A sphere of `radius` at `centre` (mesh units), element size l_fea (with dx = 1: lattice units),
+// generated into `mesh` with python/lbfe/meshes.py. The tet mesh is inscribed in the sphere, so it is
+// generated once more with the diameter scaled to make its volume the sphere's (otherwise the
+// polyhedron's volume deficit, O((l_fea/a)^2), biases drag and weight low). `spec.mesh` and
+// `spec.groups` are filled in; *volume_ratio is the final mesh volume over the sphere's.
+PetscErrorCode BuildVolumeMatchedSphere(MPI_Comm comm, const std::string &mesh, double radius,
+                                        const std::array<double, 3> &centre, double l_fea, SolidBodySpec spec,
+                                        std::unique_ptr<SolidBody> *body, double *volume_ratio);
+
 }  // namespace lbfe::coupling

@@ -546,12 +546,16 @@ PetscErrorCode SurfaceLattice::FindLinks() {
   PetscFunctionBeginUser;
   links_.clear();
   std::vector<PetscInt> tris;
+  PetscInt cells[kQ];
+  int dirs[kQ];
   for (PetscInt r : near_list_) {
     if (!(near_[r] & 2u) || state_[r] != kFluid) continue;
     const PetscInt rx = r % dim_[0], ry = (r / dim_[0]) % dim_[1], rz = r / (dim_[0] * dim_[1]);
     if (!Owned(rx, ry, rz)) continue;
-    const Index3 g = Global(rx, ry, rz);
-    const Vec3 o = Position(rx, ry, rz);
+    // The node's links into a body; their triangles are binned in the voxels of the two ends.
+    int nlinks = 0, ncells = 1;
+    cells[0] = r;
+    Vec3 lo{0, 0, 0}, hi{0, 0, 0};
     for (int i = 1; i < kQ; ++i) {
       const PetscInt nx = rx + kVelocity[i][0], ny = ry + kVelocity[i][1], nz = rz + kVelocity[i][2];
       const PetscInt gn[3] = {origin_[0] + nx, origin_[1] + ny, origin_[2] + nz};
@@ -559,28 +563,46 @@ PetscErrorCode SurfaceLattice::FindLinks() {
       for (int a = 0; a < 3; ++a) outside |= !box_.periodic[a] && (gn[a] < 0 || gn[a] >= box_.n[a]);
       if (outside) continue;  // a domain wall, not a body
       const PetscInt rn = Linear(nx, ny, nz);
-      const int32_t b = state_[rn];
-      if (b == kFluid) continue;
+      if (state_[rn] == kFluid) continue;
+      dirs[nlinks++] = i;
+      cells[ncells++] = rn;
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = std::min<double>(lo[a], kVelocity[i][a]);
+        hi[a] = std::max<double>(hi[a], kVelocity[i][a]);
+      }
+    }
+    if (!nlinks) continue;
+    const Index3 g = Global(rx, ry, rz);
+    const Vec3 o = Position(rx, ry, rz);
+    for (int a = 0; a < 3; ++a) {
+      lo[a] += o[a];
+      hi[a] += o[a];
+    }
+    Gather(cells, ncells, lo, hi, &tris);
+    for (int l = 0; l < nlinks; ++l) {
+      const int i = dirs[l];
+      const int32_t b = state_[cells[l + 1]];
       PetscCheck(b != kUnknown, PETSC_COMM_SELF, PETSC_ERR_PLIB,
                  "node (%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT
                  ") next to owned fluid could not be classified: increase the SurfaceLattice halo",
                  g[0], g[1], g[2]);
-      const PetscInt ends[2] = {r, rn};
-      Vec3 lo = o, hi = o;
-      for (int a = 0; a < 3; ++a) (kVelocity[i][a] > 0 ? hi : lo)[a] += kVelocity[i][a];
-      Gather(ends, 2, lo, hi, &tris);
+      Vec3 llo = o, lhi = o;
+      for (int a = 0; a < 3; ++a) (kVelocity[i][a] > 0 ? lhi : llo)[a] += kVelocity[i][a];
       CutLink best{g, i, PETSC_MAX_REAL, -1, {0, 0, 0}, {0, 0, 0}, b};
       for (PetscInt t : tris) {
-        if (placed_[t].body != b) continue;
+        const Placed &pl = placed_[t];
+        if (pl.body != b || pl.hi[0] < llo[0] || pl.lo[0] > lhi[0] || pl.hi[1] < llo[1] || pl.lo[1] > lhi[1] ||
+            pl.hi[2] < llo[2] || pl.lo[2] > lhi[2])
+          continue;
         double tc;
         Vec3 w;
-        if (!CrossLine(o, kVelocity[i], placed_[t].p, &tc, &w)) continue;
+        if (!CrossLine(o, kVelocity[i], pl.p, &tc, &w)) continue;
         if (tc < -kEndTolerance || tc > 1 + kEndTolerance || tc >= best.q) continue;
         best.q = tc;
-        best.tri = placed_[t].tri;
+        best.tri = pl.tri;
         best.w = w;
-        const Vec3 x = Combine(placed_[t].p, w);
-        for (int a = 0; a < 3; ++a) best.point[a] = x[a] - placed_[t].shift[a];
+        const Vec3 x = Combine(pl.p, w);
+        for (int a = 0; a < 3; ++a) best.point[a] = x[a] - pl.shift[a];
       }
       PetscCheck(best.tri >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
                  "link from fluid node (%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT

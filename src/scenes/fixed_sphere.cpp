@@ -56,22 +56,21 @@ class FixedSphereScene : public Scene {
     ctx.summary.Derived("gradient_lu", G);
     ctx.summary.Derived("reynolds", u_target_ * 2 * radius / fluid_.Viscosity());
 
-    // 2. The FE sphere in lattice units (dx = 1 m, dt = 1 s), element size l_fea, surface clamped.
-    // The tet mesh is inscribed in the sphere; it is regenerated once with the diameter scaled so
-    // that its volume is the sphere's (else the polyhedron's volume deficit, O((l_fea/a)^2), biases
-    // the drag low against the lattice's sphere).
+    // 2. The FE sphere in lattice units (dx = 1 m, dt = 1 s), element size l_fea, volume-matched to
+    // the lattice's sphere, its whole surface clamped.
     std::unique_ptr<coupling::SolidBody> body;
     coupling::MeshPlacement place;
     {
       ScopedTimer t(ctx.timers, Module::Setup);
-      const double target = 4.0 / 3.0 * M_PI * radius * radius * radius;
-      double diameter = 2 * radius, volume = 0;
-      for (int attempt = 0; attempt < 2; ++attempt) {
-        PetscCall(BuildSphere(ctx, diameter, 0.5 * L, &body));
-        PetscCall(body->solid.Volume(&volume));
-        diameter *= std::cbrt(target / volume);
-      }
-      ctx.summary.Derived("mesh_volume_ratio", volume / target);
+      coupling::SolidBodySpec spec;
+      spec.material = {1.0, 0.3, 1.0};
+      spec.clamped_faces = {1001};
+      spec.newmark.dt = (double)coupling_.lb_steps_per_fe;
+      spec.partitioner = partitioner_;
+      double ratio;
+      PetscCall(coupling::BuildVolumeMatchedSphere(ctx.comm, ctx.Path("sphere.msh"), radius,
+                                                   {0.5 * L, 0.5 * L, 0.5 * L}, coupling_.l_fea, spec, &body, &ratio));
+      ctx.summary.Derived("mesh_volume_ratio", ratio);
     }
     // 3. Fluid, coupled to the sphere's surface.
     lbm::FluidParams p = fluid_;
@@ -154,27 +153,6 @@ class FixedSphereScene : public Scene {
   }
 
  private:
-  PetscErrorCode BuildSphere(RunContext &ctx, double diameter, double centre,
-                             std::unique_ptr<coupling::SolidBody> *body) const {
-    PetscFunctionBeginUser;
-    const std::string mesh = ctx.Path("sphere.msh"), c = std::to_string(centre);
-    PetscCall(fem::GenerateMesh(ctx.comm,
-                                {"sphere", "--diameter", std::to_string(diameter), "--centre", c, c, c, "--lfea",
-                                 std::to_string(coupling_.l_fea), "--dx", "1"},
-                                mesh));
-    coupling::SolidBodySpec spec;
-    spec.mesh = mesh;
-    spec.groups = {{3, 1, "body_0"}, {2, 1001, "lateral_0"}};
-    spec.material = {1.0, 0.3, 1.0};
-    spec.clamped_faces = {1001};
-    spec.newmark.dt = (double)coupling_.lb_steps_per_fe;
-    spec.partitioner = partitioner_;
-    body->reset();
-    *body = std::make_unique<coupling::SolidBody>();
-    PetscCall((*body)->Setup(ctx.comm, spec));
-    PetscFunctionReturn(0);
-  }
-
   double c_ = 0.125, d_ = 16.0, u_target_ = 5e-4;
   PetscBool compare_static_ = PETSC_FALSE;
   lbm::FluidParams fluid_;

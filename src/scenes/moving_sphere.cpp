@@ -1,0 +1,172 @@
+// Scene `moving-sphere`: the Galilean check of the coupling. A rigid triangulated sphere (edge about
+// l_fea) moves at a constant prescribed velocity V through a periodic cube whose fluid, started at
+// V, is driven by the body force of a fixed-sphere cell; the same cell is then run with the sphere
+// held still. Relative to the sphere the two flows are the same Stokes problem, so the drag
+// coefficients K = G L^3 / (6 pi mu a U_rel), U_rel the mean volume flux relative to the sphere,
+// must agree (the moving run crosses lattice nodes: cover/uncover, moving-wall links).
+//   lbfe -scene moving-sphere -velocity 0.02,0,0 -diameter_lu 12
+// Figure drag_ratio_to_fixed (reference 1); drag_coefficient (moving) with reference Zick & Homsy.
+#include <cmath>
+
+#include "core/progress.h"
+#include "coupling/lattice_coupling.h"
+#include "coupling/synthetic_surfaces.h"
+#include "geometry/microstructure.h"
+#include "lbm/references.h"
+#include "scenes/scene.h"
+
+namespace lbfe {
+namespace {
+
+class MovingSphereScene : public Scene {
+ public:
+  PetscErrorCode ReadOptions(RunContext &ctx) override {
+    PetscFunctionBeginUser;
+    OptionsBlock opts(ctx.comm, "moving-sphere: prescribed sphere motion vs the fixed sphere", &ctx.summary.Options());
+    PetscCall(opts.Begin());
+    PetscCall(opts.Real("-solid_fraction", "sphere volume fraction c (simple cubic: c <= pi/6)", &c_, 0.0, M_PI / 6,
+                        true, false));
+    PetscCall(opts.Real("-diameter_lu", "sphere diameter in lattice units (sets the cube side)", &d_, 4.0));
+    PetscCall(opts.Real("-u_target", "relative superficial velocity the drive aims at (lattice units)", &u_target_,
+                        0.0, 0.1, true));
+    std::vector<PetscReal> v(velocity_.begin(), velocity_.end());
+    PetscCall(opts.RealArray("-velocity", "sphere velocity vx,vy,vz (lattice units per step)", &v));
+    PetscCheck(v.size() == 3, ctx.comm, PETSC_ERR_ARG_SIZ, "-velocity needs 3 components vx,vy,vz, got %zu", v.size());
+    std::copy(v.begin(), v.end(), velocity_.begin());
+    PetscCall(opts.Real("-travel", "lattice spacings the sphere travels while the drag is averaged", &travel_, 0.0,
+                        PETSC_MAX_REAL, true));
+    PetscCall(opts.Int("-settle_steps", "steps before averaging (transient of the relative flow)", &settle_, 0));
+    PetscCall(lbm::ReadFluidOptions(opts, &fluid_));
+    PetscCall(coupling::ReadCouplingOptions(opts, &coupling_));
+    PetscCall(opts.End());
+    PetscFunctionReturn(0);
+  }
+
+  PetscErrorCode Run(RunContext &ctx) override {
+    PetscFunctionBeginUser;
+    double side, radius;
+    PetscCall(geom::SimpleCubicSide(ctx.comm, 0.5 * d_, c_, &side));
+    L_ = std::max<PetscInt>(4, (PetscInt)std::lround(side));
+    PetscCall(geom::SimpleCubicRadius(ctx.comm, (double)L_, c_, &radius));
+    radius_ = radius;
+    mu_ = fluid_.rho0 * fluid_.Viscosity();
+    const double K_ref = lbm::SphereArrayDragZickHomsy(c_);
+    G_ = 6.0 * M_PI * mu_ * radius * u_target_ * K_ref / std::pow((double)L_, 3);
+    const double speed = std::sqrt(velocity_[0] * velocity_[0] + velocity_[1] * velocity_[1] + velocity_[2] * velocity_[2]);
+    ctx.summary.Derived("cell_side_lu", L_);
+    ctx.summary.Derived("radius_lu", radius);
+    ctx.summary.Derived("gradient_lu", G_);
+    ctx.summary.Derived("sphere_speed_lu", speed);
+    // Averaging over a whole number of travelled spacings (the staircase repeats).
+    const PetscInt average = speed > 0 ? (PetscInt)std::lround(travel_ / speed) : 1000;
+    double K_moving, K_fixed;
+    PetscCall(ctx.CheckOptionsUsed());
+    PetscCall(RunCell(ctx, velocity_, settle_, average, &K_moving));
+    PetscCall(RunCell(ctx, {0, 0, 0}, settle_, average, &K_fixed));
+    ctx.summary.Figure("drag_coefficient", K_moving);
+    ctx.summary.Reference("drag_coefficient", K_ref);
+    ctx.summary.Figure("drag_coefficient_fixed", K_fixed);
+    ctx.summary.Figure("drag_ratio_to_fixed", K_moving / K_fixed);
+    ctx.summary.Reference("drag_ratio_to_fixed", 1.0);
+    PetscFunctionReturn(0);
+  }
+
+ private:
+  // One cell run: sphere moving at V (fluid started at V), body force G along x; K from the
+  // relative volume flux averaged over `average` steps after `settle` steps.
+  PetscErrorCode RunCell(RunContext &ctx, const coupling::Vec3 &V, PetscInt settle, PetscInt average, double *K) {
+    PetscMPIInt rank, size;
+    PetscFunctionBeginUser;
+    PetscCallMPI(MPI_Comm_rank(ctx.comm, &rank));
+    PetscCallMPI(MPI_Comm_size(ctx.comm, &size));
+    // The sphere: an icosphere whose edges are about l_fea (edge ~ 1.05 a / 2^levels), scaled so
+    // that its volume is the sphere's. Each rank holds every size-th triangle.
+    int levels = 0;
+    while (1.05 * radius_ / std::pow(2.0, levels) > coupling_.l_fea && levels < 8) ++levels;
+    coupling::TriangleSurface sphere;
+    const double centre = 0.5 * L_;
+    coupling::AppendIcosphere({centre, centre, centre}, radius_, levels, 0, &sphere);
+    double volume = 0;
+    for (const auto &t : sphere.tri) {
+      const auto &a = sphere.x[t[0]], &b = sphere.x[t[1]], &c = sphere.x[t[2]];
+      volume += ((a[0] - centre) * ((b[1] - centre) * (c[2] - centre) - (b[2] - centre) * (c[1] - centre)) -
+                 (a[1] - centre) * ((b[0] - centre) * (c[2] - centre) - (b[2] - centre) * (c[0] - centre)) +
+                 (a[2] - centre) * ((b[0] - centre) * (c[1] - centre) - (b[1] - centre) * (c[0] - centre))) /
+                6.0;
+    }
+    const double scale = std::cbrt(4.0 / 3.0 * M_PI * radius_ * radius_ * radius_ / volume);
+    for (auto &x : sphere.x)
+      for (int a = 0; a < 3; ++a) x[a] = centre + (x[a] - centre) * scale;
+    auto mine = [&](PetscInt step) {
+      coupling::SourceSurface s;
+      for (size_t t = 0; t < sphere.tri.size(); ++t)
+        if ((PetscMPIInt)(t % size) == rank) {
+          s.tri.push_back(sphere.tri[t]);
+          s.body.push_back(0);
+        }
+      for (size_t j = 0; j < sphere.x.size(); ++j) {
+        s.vertex.push_back((PetscInt)j);
+        s.x.push_back({sphere.x[j][0] + step * V[0], sphere.x[j][1] + step * V[1], sphere.x[j][2] + step * V[2]});
+        s.v.push_back(V);
+      }
+      return s;
+    };
+    lbm::FluidParams p = fluid_;
+    p.force = {G_, 0, 0};
+    const PetscInt n[3] = {L_, L_, L_};
+    const bool periodic[3] = {true, true, true};
+    lbm::LatticeFluid lf;
+    coupling::LatticeCoupling coupling;
+    {
+      ScopedTimer t(ctx.timers, Module::Setup);
+      PetscCall(lf.Setup(ctx.comm, n, periodic, p));
+      PetscCall(lf.Initialise(p.rho0, V.data()));
+      PetscCall(coupling.Setup(lf, {true, true, true}, coupling_));
+      PetscCall(coupling.Start(mine(0)));
+    }
+    PetscCall(lf.WarnParameters(std::max(u_target_, std::sqrt(V[0] * V[0] + V[1] * V[1] + V[2] * V[2]))));
+    const PetscInt total = settle + average;
+    Progress progress(ctx.comm, total, 1.0, (double)L_ * L_ * L_, "MLUPS", 1e-6, ctx.progress_interval);
+    double sum = 0;
+    const double cells = (double)L_ * L_ * L_;
+    for (PetscInt s = 1; s <= total; ++s) {
+      {
+        ScopedTimer t(ctx.timers, Module::LBM);
+        PetscCall(lf.Step());
+      }
+      ScopedTimer t(ctx.timers, Module::Coupling);
+      PetscCall(coupling.CollectLinkForces());
+      std::vector<PetscInt> ids;
+      std::vector<coupling::Vec3> f;
+      PetscCall(coupling.ReturnForces(&ids, &f));  // a prescribed motion: the forces are not used
+      PetscCall(coupling.Move(mine(s)));
+      PetscCall(progress.Update(s));
+      if (s <= settle) continue;
+      // Mean volume flux relative to the sphere: fluid nodes carry u, solid nodes move with V.
+      PetscInt solid = coupling.Lattice().OwnedSolidCount();
+      PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &solid, 1, MPIU_INT, MPI_SUM, ctx.comm));
+      double u[3];
+      PetscCall(lf.MeanVelocity(u));
+      const double flux = u[0] + V[0] * (double)solid / cells;
+      PetscCheck(std::isfinite(flux), ctx.comm, PETSC_ERR_FP, "mean flux is %g at step %" PetscInt_FMT, flux, s);
+      sum += flux - V[0];
+    }
+    const double U = sum / (double)average;
+    *K = G_ * cells / (6.0 * M_PI * mu_ * radius_ * U);
+    PetscFunctionReturn(0);
+  }
+
+  double c_ = 0.125, d_ = 12.0, u_target_ = 5e-4, travel_ = 2.0;
+  coupling::Vec3 velocity_{0.02, 0.0, 0.0};
+  PetscInt settle_ = 2000, L_ = 0;
+  double radius_ = 0, mu_ = 0, G_ = 0;
+  lbm::FluidParams fluid_;
+  coupling::CouplingParameters coupling_;
+};
+
+}  // namespace
+
+LBFE_REGISTER_SCENE(MovingSphereScene, "moving-sphere",
+                    "sphere at constant prescribed velocity in a periodic cube: drag vs the fixed sphere (Galilean)");
+
+}  // namespace lbfe

@@ -1,0 +1,149 @@
+// Scene `settling-sphere`: a free FE sphere settling under gravity in a periodic cube (a simple
+// cubic array of settling spheres), everything in lattice units.
+//   lbfe -scene settling-sphere -density_ratio 2 -solid_fraction 0.03 -diameter_lu 12
+// The sphere carries its net weight W = (rho_s - rho_f) V g (an FE body force); the fluid carries
+// -W spread over its nodes, so nothing accelerates the box as a whole (the mean pressure gradient of
+// a periodic suspension). At the terminal state the sphere's velocity relative to the mean volume
+// flux obeys W L^3 / N_fluid = 6 pi mu a U K(c) (the fixed-array balance, as in sphere-array, seen
+// from the sphere's frame), with K(c) from Zick & Homsy, Hasimoto's series for dilute arrays.
+// Figure terminal_velocity (lattice units), reference that U; Re = U d / nu is recorded.
+#include <cmath>
+
+#include "core/progress.h"
+#include "coupling/fe_surface.h"
+#include "coupling/solid_body.h"
+#include "geometry/microstructure.h"
+#include "lbm/references.h"
+#include "scenes/scene.h"
+
+namespace lbfe {
+namespace {
+
+class SettlingSphereScene : public Scene {
+ public:
+  PetscErrorCode ReadOptions(RunContext &ctx) override {
+    PetscFunctionBeginUser;
+    OptionsBlock opts(ctx.comm, "settling-sphere: free FE sphere under gravity in a periodic cube",
+                      &ctx.summary.Options());
+    PetscCall(opts.Begin());
+    PetscCall(opts.Real("-density_ratio", "sphere over fluid density rho_s / rho_f (> 1 settles)", &ratio_, 1.0,
+                        PETSC_MAX_REAL, true));
+    PetscCall(opts.Real("-solid_fraction", "sphere volume fraction c of the periodic cube", &c_, 0.0, M_PI / 6, true,
+                        false));
+    PetscCall(opts.Real("-diameter_lu", "sphere diameter in lattice units (sets the cube side)", &d_, 4.0));
+    PetscCall(opts.Real("-u_target", "terminal velocity the gravity is chosen for (lattice units)", &u_target_, 0.0,
+                        0.05, true));
+    PetscCall(opts.Int("-steps", "LB steps to run (terminal velocity averaged over the last quarter)", &steps_, 100));
+    PetscCall(opts.Real("-youngs_modulus", "sphere Young's modulus (lattice units)", &E_, 0.0, PETSC_MAX_REAL, true));
+    PetscCall(opts.Real("-newmark_gamma", "Newmark gamma (> 1/2 damps high frequencies; beta = (gamma+1/2)^2/4)",
+                        &gamma_, 0.5, 1.0));
+    PetscCall(lbm::ReadFluidOptions(opts, &fluid_));
+    PetscCall(coupling::ReadCouplingOptions(opts, &coupling_));
+    PetscCall(opts.End());
+    PetscCall(fem::ReadPartitionerOption(ctx.comm, &ctx.summary.Options(), &partitioner_));
+    PetscFunctionReturn(0);
+  }
+
+  PetscErrorCode Run(RunContext &ctx) override {
+    PetscFunctionBeginUser;
+    // 1. Cell and the weight that gives the target terminal velocity.
+    double side, radius;
+    PetscCall(geom::SimpleCubicSide(ctx.comm, 0.5 * d_, c_, &side));
+    const PetscInt L = std::max<PetscInt>(4, (PetscInt)std::lround(side));
+    PetscCall(geom::SimpleCubicRadius(ctx.comm, (double)L, c_, &radius));
+    const double mu = fluid_.rho0 * fluid_.Viscosity(), K = lbm::SphereArrayDragZickHomsy(c_);
+    const double V = 4.0 / 3.0 * M_PI * radius * radius * radius, cells = (double)L * L * L;
+    // W from the balance with the lattice's own fluid node count (estimated by the sphere volume).
+    const double W = 6.0 * M_PI * mu * radius * u_target_ * K * (cells - V) / cells;
+    const double g = W / ((ratio_ - 1.0) * fluid_.rho0 * V);
+    ctx.summary.Derived("cell_side_lu", L);
+    ctx.summary.Derived("radius_lu", radius);
+    ctx.summary.Derived("gravity_lu", g);
+    ctx.summary.Derived("net_weight_lu", W);
+    ctx.summary.Derived("viscosity_lu", fluid_.Viscosity());
+
+    // 2. The free sphere: density rho_s, body force (rho_s - rho_f) g along -z.
+    std::unique_ptr<coupling::SolidBody> body;
+    {
+      ScopedTimer t(ctx.timers, Module::Setup);
+      coupling::SolidBodySpec spec;
+      spec.material = {E_, 0.3, ratio_ * fluid_.rho0};
+      spec.newmark.dt = (double)coupling_.lb_steps_per_fe;
+      // gamma > 1/2 damps the unresolved high-frequency modes of a stiff sphere, whose velocity noise
+      // would otherwise feed the explicit coupling (REFERENCES §2); beta = (gamma + 1/2)^2 / 4.
+      spec.newmark.gamma = gamma_;
+      spec.newmark.beta = 0.25 * (gamma_ + 0.5) * (gamma_ + 0.5);
+      spec.body_force = {0, 0, -(ratio_ - 1.0) * fluid_.rho0 * g};
+      spec.partitioner = partitioner_;
+      double vr;
+      PetscCall(coupling::BuildVolumeMatchedSphere(ctx.comm, ctx.Path("sphere.msh"), radius,
+                                                   {0.5 * L, 0.5 * L, 0.5 * L}, coupling_.l_fea, spec, &body, &vr));
+      ctx.summary.Derived("mesh_volume_ratio", vr);
+    }
+
+    // 3. Fluid with the opposite body force, coupled to the sphere.
+    lbm::LatticeFluid lf;
+    coupling::CoupledSolid coupled;
+    const PetscInt n[3] = {L, L, L};
+    const bool periodic[3] = {true, true, true};
+    PetscInt fluid_nodes;
+    {
+      ScopedTimer t(ctx.timers, Module::Setup);
+      PetscCall(lf.Setup(ctx.comm, n, periodic, fluid_));
+      const double zero[3] = {0, 0, 0};
+      PetscCall(lf.Initialise(fluid_.rho0, zero));
+      PetscCall(coupled.Setup(lf, {true, true, true}, body->surface, *body->integrator, coupling::MeshPlacement{},
+                              coupling_, ctx.timers));
+      PetscInt solid = coupled.Coupling().Lattice().OwnedSolidCount();
+      PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &solid, 1, MPIU_INT, MPI_SUM, ctx.comm));
+      fluid_nodes = L * L * L - solid;
+      lf.SetForce({0, 0, W / (double)fluid_nodes});
+    }
+    const double U_ref = W * cells / (double)fluid_nodes / (6.0 * M_PI * mu * radius * K);
+    PetscCall(lf.WarnParameters(u_target_));
+    PetscCall(ctx.CheckOptionsUsed());
+
+    // 4. Settle; terminal velocity relative to the mean volume flux, averaged over the last quarter.
+    const PetscInt k = coupling_.lb_steps_per_fe, nfe = steps_ / k, from = nfe - nfe / 4;
+    Progress progress(ctx.comm, nfe, 1.0, cells * k, "MLUPS", 1e-6, ctx.progress_interval);
+    double sum = 0, travel = 0;
+    PetscInt samples = 0;
+    for (PetscInt s = 1; s <= nfe; ++s) {
+      PetscCall(coupled.Step());
+      PetscCall(progress.Update(s));
+      PetscReal vs[3];
+      PetscCall(body->MeanVelocity(vs));
+      travel += vs[2] * k;
+      if (s <= from) continue;
+      double uf[3];
+      PetscCall(lf.MeanVelocity(uf));  // superficial: sum over fluid nodes / all nodes
+      const double flux = uf[2] + vs[2] * (1.0 - (double)fluid_nodes / cells);
+      PetscCheck(std::isfinite(vs[2]) && std::isfinite(flux), ctx.comm, PETSC_ERR_FP,
+                 "sphere velocity %g, mean flux %g at step %" PetscInt_FMT, (double)vs[2], flux, s * k);
+      sum += -(vs[2] - flux);
+      ++samples;
+    }
+    const double U = sum / samples;
+    ctx.summary.Figure("terminal_velocity", U);
+    ctx.summary.Reference("terminal_velocity", U_ref);
+    ctx.summary.Figure("reynolds", U * 2 * radius / fluid_.Viscosity());
+    ctx.summary.Figure("settled_distance_lu", -travel);
+    ctx.summary.Derived("fluid_nodes", fluid_nodes);
+    ctx.summary.Derived("links", (long long)coupled.Coupling().Counters().links);
+    PetscFunctionReturn(0);
+  }
+
+ private:
+  double ratio_ = 2.0, c_ = 0.03, d_ = 12.0, u_target_ = 1e-3, E_ = 10.0, gamma_ = 0.6;
+  PetscInt steps_ = 6000;
+  lbm::FluidParams fluid_;
+  coupling::CouplingParameters coupling_;
+  fem::Partitioner partitioner_ = fem::Partitioner::Metis;
+};
+
+}  // namespace
+
+LBFE_REGISTER_SCENE(SettlingSphereScene, "settling-sphere",
+                    "free FE sphere settling under gravity in a periodic cube: terminal velocity vs Stokes-Hasimoto");
+
+}  // namespace lbfe

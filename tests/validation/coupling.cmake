@@ -1,0 +1,25 @@
+# LB–FE coupling (src/coupling): coupled scenes against the lattice's own static sphere, published
+# drag and Stokes settling, and the failure of a surface that moves too fast. Small cells (sphere
+# diameter 12 lu, l_fea = 2) keep each case under a minute on 2 cores.
+set(CPL_SPHERE -diameter_lu 12 -solid_fraction 0.125)
+
+# Rigid limit: clamped FE sphere vs the sphere-array scene at the same resolution (measured 0.9 %),
+# and vs Zick & Homsy (1.6 %); force balance link drag = G N_fluid at steady state.
+lbfe_add_validation(coupling_fixed_sphere TIMEOUT 240 ARGS -scene fixed-sphere ${CPL_SPHERE} -compare_static
+                    CHECKS drag_ratio_to_static~rel:0.02 drag_coefficient~rel:0.05 force_balance=1:0.01 converged=1:0)
+lbfe_add_validation(coupling_fixed_sphere_np2 NP 2 TIMEOUT 240 ARGS -scene fixed-sphere ${CPL_SPHERE}
+                    CHECKS drag_coefficient~rel:0.05 force_balance=1:0.01 converged=1:0)
+
+# Free sphere settling (rho_s/rho_f = 2, c = 0.03): terminal velocity vs Stokes with Hasimoto's
+# periodic correction (measured 0.8 % at 3000 steps), Re < 0.1.
+lbfe_add_validation(coupling_settling_sphere TIMEOUT 300 ARGS -scene settling-sphere -steps 2000
+                    CHECKS terminal_velocity~rel:0.05 reynolds<0.1)
+
+# Galilean check: sphere moving at 0.02 lu/step through fluid started at that speed vs held still
+# (measured 1.5 %).
+lbfe_add_validation(coupling_moving_sphere TIMEOUT 240 ARGS -scene moving-sphere ${CPL_SPHERE}
+                    CHECKS drag_ratio_to_fixed~rel:0.02)
+
+# A surface moving more than half a lattice spacing per step is stopped with a clear error.
+lbfe_add_validation(coupling_too_fast TIMEOUT 60 ARGS -scene moving-sphere ${CPL_SPHERE} -velocity 0.6,0,0
+                    CHECKS "fail:lattice spacings in one step")
