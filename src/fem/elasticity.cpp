@@ -7,6 +7,21 @@
 
 namespace lbfe::fem {
 
+namespace {
+// -log_view events for the setup phases.
+PetscLogEvent ev_tables = 0, ev_prealloc = 0, ev_assemble = 0;
+PetscErrorCode RegisterEvents() {
+  PetscClassId id;
+  PetscFunctionBeginUser;
+  if (ev_tables) PetscFunctionReturn(0);
+  PetscCall(PetscClassIdRegister("lbfe FE", &id));
+  PetscCall(PetscLogEventRegister("FEMeshTables", id, &ev_tables));
+  PetscCall(PetscLogEventRegister("FEPreallocate", id, &ev_prealloc));
+  PetscCall(PetscLogEventRegister("FEAssembleKM", id, &ev_assemble));
+  PetscFunctionReturn(0);
+}
+}  // namespace
+
 PetscReal VonMises(const SymTensor &s) {
   const PetscReal d0 = s[0] - s[1], d1 = s[1] - s[2], d2 = s[2] - s[0];
   return std::sqrt(0.5 * (d0 * d0 + d1 * d1 + d2 * d2) + 3.0 * (s[3] * s[3] + s[4] * s[4] + s[5] * s[5]));
@@ -42,7 +57,10 @@ PetscErrorCode ElasticSolid::Setup(DM dm, const Material &material) {
   PetscCall(PetscSectionDestroy(&section));
   PetscCall(DMCreateLocalVector(dm_, &local_));
   // 2. Cell tables, then the operators.
+  PetscCall(RegisterEvents());
+  PetscCall(PetscLogEventBegin(ev_tables, 0, 0, 0, 0));
   PetscCall(BuildTables());
+  PetscCall(PetscLogEventEnd(ev_tables, 0, 0, 0, 0));
   PetscCall(Assemble());
   PetscFunctionReturn(0);
 }
@@ -179,6 +197,7 @@ PetscErrorCode ElasticSolid::Assemble() {
     PetscCall(VecRestoreArray(X_, &x));
   }
   // 2. Sparsity from the cell connectivity (MATPREALLOCATOR: much faster than DMCreateMatrix).
+  PetscCall(PetscLogEventBegin(ev_prealloc, 0, 0, 0, 0));
   PetscCall(MatCreate(comm, &K_));
   PetscCall(MatSetSizes(K_, nlocal, nlocal, nglobal_, nglobal_));
   PetscCall(MatSetBlockSize(K_, 3));
@@ -199,6 +218,8 @@ PetscErrorCode ElasticSolid::Assemble() {
   PetscCall(MatDestroy(&pre));
   PetscCall(MatSetOption(K_, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE));
   PetscCall(MatDuplicate(K_, MAT_DO_NOT_COPY_VALUES, &M_));
+  PetscCall(PetscLogEventEnd(ev_prealloc, 0, 0, 0, 0));
+  PetscCall(PetscLogEventBegin(ev_assemble, 0, 0, 0, 0));
   // 3. Element matrices (12 x 12, dof 3a+i = component i of vertex a):
   //    K_e = V [λ ∂_i N_a ∂_j N_b + μ ∂_j N_a ∂_i N_b + μ δ_ij ∇N_a·∇N_b],
   //    consistent M_e = ρ V (1 + δ_ab) / 20 δ_ij (Zienkiewicz & Taylor, linear tetrahedron).
@@ -226,6 +247,7 @@ PetscErrorCode ElasticSolid::Assemble() {
   PetscCall(MatSetOption(M_, MAT_SPD, PETSC_TRUE));
   // 4. Lumped mass: row sums of the consistent mass (ρV/4 per vertex and component).
   PetscCall(MatGetRowSum(M_, ML_));
+  PetscCall(PetscLogEventEnd(ev_assemble, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
 
