@@ -81,6 +81,8 @@ PetscErrorCode CoupledSolid::Step() {
     for (size_t j = 0; j < f.size(); ++j)
       for (int a = 0; a < 3; ++a) newton[3 * j + a] = place_.units.Force(f[j][a]);
     PetscCall(surface_->AddNodalForces(ids, newton));
+    if (accumulate_)
+      PetscCall(VecSetValuesBlocked(accumulate_, (PetscInt)ids.size(), ids.data(), newton.data(), ADD_VALUES));
   }
   // 3. Newmark step; the surface's new X + u and v.
   {

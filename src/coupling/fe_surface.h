@@ -34,6 +34,9 @@ class CoupledSolid {
   // Force of the fluid on the solid over the last step, per LB step, lattice units (all ranks).
   const Vec3 &LastForce() const { return last_force_; }
   double MeanEdgeLength() const { return mean_edge_; }
+  // When set (a vector of the solid's layout), every step also adds the nodal forces (N) it hands to
+  // the solid into `sum` (not assembled: the caller calls VecAssemblyBegin/End); null stops it.
+  void AccumulateForces(Vec sum) { accumulate_ = sum; }
   LatticeCoupling &Coupling() { return coupling_; }
 
  private:
@@ -44,6 +47,7 @@ class CoupledSolid {
   MeshPlacement place_;
   LatticeCoupling coupling_;
   Vec3 last_force_{0, 0, 0};
+  Vec accumulate_ = nullptr;
   double mean_edge_ = 0;
 };
 

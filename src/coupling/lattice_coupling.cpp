@@ -96,7 +96,16 @@ PetscErrorCode LatticeCoupling::CollectLinkForces() {
   const auto &links = lattice_.Links();
   PetscCheck(f.size() == links.size(), PETSC_COMM_SELF, PETSC_ERR_PLIB,
              "the fluid returned %zu link forces for %zu links", f.size(), links.size());
-  std::vector<Vec3> force(f.begin(), f.end());
+  // The reference pressure p0 = rho0 c_s^2 pushes on every link with 2 w_b rho0 c_b (the resting
+  // populations' share of F_b). It is removed: on a closed staircase it cancels exactly (along each
+  // direction there are as many fluid->solid as solid->fluid steps), and where a body meets a wall
+  // (a clamped fibre's foot) the wall carries it, not the body.
+  const double rho0 = fluid_->Params().rho0;
+  std::vector<Vec3> force(f.size());
+  for (size_t l = 0; l < f.size(); ++l) {
+    const int b = links[l].dir;
+    for (int a = 0; a < 3; ++a) force[l][a] = f[l][a] - 2.0 * lbm::kW[b] * rho0 * kVelocity[b][a];
+  }
   SpreadLinkForces(local_, links, force, &vertex_force_);
   for (const auto &x : force)
     for (int a = 0; a < 3; ++a) total_[a] += x[a];

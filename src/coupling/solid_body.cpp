@@ -4,6 +4,14 @@
 
 namespace lbfe::coupling {
 
+PetscErrorCode ReadPartitioner(OptionsBlock &opts, fem::Partitioner *p) {
+  PetscInt choice = *p == fem::Partitioner::Metis ? 0 : 1;
+  PetscFunctionBeginUser;
+  PetscCall(opts.Choice("-fem_partitioner", "cell partitioner for the FE mesh", {"metis", "ptscotch"}, &choice));
+  *p = choice == 0 ? fem::Partitioner::Metis : fem::Partitioner::PTScotch;
+  PetscFunctionReturn(0);
+}
+
 SolidBody::~SolidBody() {
   integrator.reset();
   (void)VecDestroy(&load_);

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/options.h"
 #include "fem/elasticity.h"
 #include "fem/mesh.h"
 #include "fem/newmark.h"
@@ -22,6 +23,9 @@ struct SolidBodySpec {
   std::array<PetscReal, 3> body_force{0, 0, 0};  // N/m^3 (gravity: rho_s g), part of the fixed load
   fem::Partitioner partitioner = fem::Partitioner::Metis;
 };
+
+// -fem_partitioner metis|ptscotch inside an open OptionsBlock.
+PetscErrorCode ReadPartitioner(OptionsBlock &opts, fem::Partitioner *p);
 
 class SolidBody {
  public:

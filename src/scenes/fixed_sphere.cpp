@@ -35,8 +35,8 @@ class FixedSphereScene : public Scene {
     PetscCall(lbm::ReadFluidOptions(opts, &fluid_));
     PetscCall(lbm::ReadSteadyOptions(opts, &steady_));
     PetscCall(coupling::ReadCouplingOptions(opts, &coupling_));
+    PetscCall(coupling::ReadPartitioner(opts, &partitioner_));
     PetscCall(opts.End());
-    PetscCall(fem::ReadPartitionerOption(ctx.comm, &ctx.summary.Options(), &partitioner_));
     PetscFunctionReturn(0);
   }
 

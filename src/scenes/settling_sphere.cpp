@@ -39,8 +39,8 @@ class SettlingSphereScene : public Scene {
                         &gamma_, 0.5, 1.0));
     PetscCall(lbm::ReadFluidOptions(opts, &fluid_));
     PetscCall(coupling::ReadCouplingOptions(opts, &coupling_));
+    PetscCall(coupling::ReadPartitioner(opts, &partitioner_));
     PetscCall(opts.End());
-    PetscCall(fem::ReadPartitionerOption(ctx.comm, &ctx.summary.Options(), &partitioner_));
     PetscFunctionReturn(0);
   }
 

@@ -23,3 +23,8 @@ lbfe_add_validation(coupling_moving_sphere TIMEOUT 240 ARGS -scene moving-sphere
 # A surface moving more than half a lattice spacing per step is stopped with a clear error.
 lbfe_add_validation(coupling_too_fast TIMEOUT 60 ARGS -scene moving-sphere ${CPL_SPHERE} -velocity 0.6,0,0
                     CHECKS "fail:lattice spacings in one step")
+
+# Clamped deformable fibre (d = 8, L = 24 lu) in a channel cross flow: the coupled steady tip
+# deflection equals the static FE fibre loaded by the time-averaged coupling forces (measured 1e-7).
+lbfe_add_validation(coupling_fibre_in_flow TIMEOUT 300 ARGS -scene fibre-in-flow -steps 2000
+                    CHECKS tip_deflection~rel:0.01 drag>0)

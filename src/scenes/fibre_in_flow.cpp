@@ -1,0 +1,173 @@
+// Scene `fibre-in-flow`: one deformable FE fibre clamped on the bottom wall of a channel (walls at
+// z = 0 and z = n_z, periodic in x and y), bent by the cross flow a body force drives along x.
+// Everything is in lattice units (dx = 1 m, dt = 1 s, rho_f = 1).
+//   lbfe -scene fibre-in-flow -diameter_lu 8 -length_lu 24
+// Figures: tip_deflection (mean x displacement of the tip face) at the coupled steady state, with
+// reference the same FE fibre solved statically under the simulated drag (the cantilever problem
+// loaded by the time-averaged coupling forces); tip_deflection_uniform_theory, Timoshenko's
+// uniform-load deflection for the simulated total drag (a channel's shear flow loads the tip more,
+// so it is a lower bound, not an equality); per-step timings of LB, coupling and FE.
+#include <cmath>
+
+#include "core/progress.h"
+#include "coupling/fe_surface.h"
+#include "coupling/solid_body.h"
+#include "fem/beam.h"
+#include "fem/cantilever.h"
+#include "scenes/scene.h"
+
+namespace lbfe {
+namespace {
+
+class FibreInFlowScene : public Scene {
+ public:
+  PetscErrorCode ReadOptions(RunContext &ctx) override {
+    PetscFunctionBeginUser;
+    OptionsBlock opts(ctx.comm, "fibre-in-flow: clamped deformable fibre in a channel cross flow",
+                      &ctx.summary.Options());
+    PetscCall(opts.Begin());
+    PetscCall(opts.Real("-diameter_lu", "fibre diameter in lattice units", &d_, 4.0));
+    PetscCall(opts.Real("-length_lu", "fibre length in lattice units (from the bottom wall)", &length_, 1.0));
+    PetscCall(opts.Real("-spacing", "box side across the flow (x and y) in fibre diameters", &spacing_, 1.5));
+    PetscCall(opts.Real("-height", "channel height in fibre lengths", &height_, 1.05));
+    PetscCall(opts.Real("-u_target", "channel centre-line velocity without the fibre (lattice units)", &u_target_, 0.0,
+                        0.1, true));
+    PetscCall(opts.Real("-youngs_modulus", "fibre Young's modulus (lattice units)", &E_, 0.0, PETSC_MAX_REAL, true));
+    PetscCall(opts.Real("-density_ratio", "fibre over fluid density", &ratio_, 0.0, PETSC_MAX_REAL, true));
+    PetscCall(opts.Real("-newmark_gamma", "Newmark gamma (> 1/2 damps high frequencies; beta = (gamma+1/2)^2/4)",
+                        &gamma_, 0.5, 1.0));
+    PetscCall(opts.Real("-rayleigh_stiffness",
+                        "stiffness-proportional damping b (C = b K, steps): damps the fast modes the explicit "
+                        "coupling can excite, leaves the steady deflection unchanged",
+                        &stiffness_damping_, 0.0));
+    PetscCall(opts.Int("-steps", "LB steps (forces and deflection averaged over the last quarter)", &steps_, 4));
+    PetscCall(lbm::ReadFluidOptions(opts, &fluid_));
+    PetscCall(coupling::ReadCouplingOptions(opts, &coupling_));
+    PetscCall(coupling::ReadPartitioner(opts, &partitioner_));
+    PetscCall(opts.End());
+    PetscFunctionReturn(0);
+  }
+
+  PetscErrorCode Run(RunContext &ctx) override {
+    PetscFunctionBeginUser;
+    // 1. Box and drive: Poiseuille centre-line velocity u = G H^2 / (8 nu) without the fibre.
+    const PetscInt nx = std::max<PetscInt>(4, (PetscInt)std::lround(spacing_ * d_)),
+                   nz = std::max<PetscInt>(4, (PetscInt)std::lround(height_ * length_));
+    const PetscInt n[3] = {nx, nx, nz};
+    const double nu = fluid_.Viscosity(), G = 8.0 * nu * u_target_ / ((double)nz * nz);
+    ctx.summary.Derived("lattice", std::vector<PetscInt>{n[0], n[1], n[2]});
+    ctx.summary.Derived("gradient_lu", G);
+    ctx.summary.Derived("reynolds_diameter", u_target_ * d_ / nu);
+
+    // 2. The fibre along +z from (nx/2, nx/2, 0), clamp face on the wall, element size l_fea.
+    coupling::SolidBody body;
+    {
+      ScopedTimer t(ctx.timers, Module::Setup);
+      const std::string mesh = ctx.Path("fibre.msh"), c = std::to_string(0.5 * nx);
+      PetscCall(fem::GenerateMesh(ctx.comm,
+                                  {"cantilever", "--d", std::to_string(d_), "--length", std::to_string(length_),
+                                   "--start", c, c, "0", "--axis", "0", "0", "1", "--lfea",
+                                   std::to_string(coupling_.l_fea), "--dx", "1"},
+                                  mesh));
+      coupling::SolidBodySpec spec;
+      spec.mesh = mesh;
+      spec.groups = {{3, 1, "body_0"}, {2, 1001, "lateral_0"}, {2, fem::kClampTag, "clamp"}, {2, fem::kTipTag, "tip"}};
+      spec.material = {E_, 0.3, ratio_ * fluid_.rho0};
+      spec.clamped_faces = {fem::kClampTag};
+      spec.newmark.dt = (double)coupling_.lb_steps_per_fe;
+      spec.newmark.gamma = gamma_;
+      spec.newmark.beta = 0.25 * (gamma_ + 0.5) * (gamma_ + 0.5);
+      spec.newmark.rayleigh_stiffness = stiffness_damping_;
+      spec.partitioner = partitioner_;
+      PetscCall(body.Setup(ctx.comm, spec));
+    }
+    ctx.summary.Derived("fe_dofs", (long long)body.solid.NumGlobalDofs());
+
+    // 3. Channel fluid, coupled to the fibre.
+    lbm::FluidParams p = fluid_;
+    p.force = {G, 0, 0};
+    const bool periodic[3] = {true, true, false};
+    lbm::LatticeFluid lf;
+    coupling::CoupledSolid coupled;
+    {
+      ScopedTimer t(ctx.timers, Module::Setup);
+      PetscCall(lf.Setup(ctx.comm, n, periodic, p));
+      const double zero[3] = {0, 0, 0};
+      PetscCall(lf.Initialise(p.rho0, zero));
+      PetscCall(coupled.Setup(lf, {true, true, false}, body.surface, *body.integrator, coupling::MeshPlacement{},
+                              coupling_, ctx.timers));
+    }
+    ctx.summary.Derived("mean_surface_edge_lu", coupled.MeanEdgeLength());
+    PetscCall(lf.WarnParameters(u_target_));
+    PetscCall(ctx.CheckOptionsUsed());
+
+    // 4. Run; average the drag, the nodal forces and the tip deflection over the last quarter.
+    Vec Fsum, u_static;
+    PetscCall(body.solid.CreateVector(&Fsum));
+    PetscCall(body.solid.CreateVector(&u_static));
+    PetscCall(VecZeroEntries(u_static));
+    PetscCall(VecZeroEntries(Fsum));
+    const PetscInt k = coupling_.lb_steps_per_fe, nfe = std::max<PetscInt>(1, steps_ / k), from = nfe - nfe / 4;
+    Progress progress(ctx.comm, nfe, 1.0, (double)n[0] * n[1] * n[2] * k, "MLUPS", 1e-6, ctx.progress_interval);
+    double drag = 0, tip = 0;
+    PetscInt samples = 0;
+    const double t0[3] = {ctx.timers.Seconds(Module::LBM), ctx.timers.Seconds(Module::Coupling),
+                          ctx.timers.Seconds(Module::FE)};
+    for (PetscInt s = 1; s <= nfe; ++s) {
+      if (s == from + 1) coupled.AccumulateForces(Fsum);
+      PetscCall(coupled.Step());
+      PetscCall(progress.Update(s));
+      if (s <= from) continue;
+      PetscReal mean[3];
+      PetscCall(body.solid.FaceAverage(fem::kTipTag, body.integrator->Displacement(), mean));
+      PetscCheck(std::isfinite(mean[0]), ctx.comm, PETSC_ERR_FP, "tip displacement %g at step %" PetscInt_FMT,
+                 (double)mean[0], s * k);
+      tip += mean[0];
+      drag += coupled.LastForce()[0];
+      ++samples;
+    }
+    const double per_step[3] = {(ctx.timers.Seconds(Module::LBM) - t0[0]) / (nfe * k),
+                                (ctx.timers.Seconds(Module::Coupling) - t0[1]) / (nfe * k),
+                                (ctx.timers.Seconds(Module::FE) - t0[2]) / (nfe * k)};
+    tip /= samples;
+    drag /= samples;
+    // 5. References: the static FE fibre under the averaged coupling forces; Timoshenko, uniform load.
+    PetscCall(VecAssemblyBegin(Fsum));
+    PetscCall(VecAssemblyEnd(Fsum));
+    PetscCall(VecScale(Fsum, 1.0 / samples));
+    {
+      ScopedTimer t(ctx.timers, Module::FE);
+      PetscCall(body.solid.SolveStatic(Fsum, u_static));
+    }
+    PetscReal mean[3];
+    PetscCall(body.solid.FaceAverage(fem::kTipTag, u_static, mean));
+    const fem::CircularBeam beam{length_, d_, E_, 0.3, ratio_ * fluid_.rho0};
+    ctx.summary.Figure("tip_deflection", tip);
+    ctx.summary.Reference("tip_deflection", mean[0]);
+    ctx.summary.Figure("tip_deflection_uniform_theory", fem::TimoshenkoUniformDeflection(beam, drag / length_));
+    ctx.summary.Figure("drag", drag);
+    ctx.summary.Figure("time_lb_per_step_s", per_step[0]);
+    ctx.summary.Figure("time_coupling_per_step_s", per_step[1]);
+    ctx.summary.Figure("time_fe_per_step_s", per_step[2]);
+    ctx.summary.Figure("coupling_over_lb", per_step[1] / per_step[0]);
+    ctx.summary.Derived("links", (long long)coupled.Coupling().Counters().links);
+    PetscCall(VecDestroy(&Fsum));
+    PetscCall(VecDestroy(&u_static));
+    PetscFunctionReturn(0);
+  }
+
+ private:
+  double d_ = 8.0, length_ = 24.0, spacing_ = 3.0, height_ = 1.4, u_target_ = 0.02, E_ = 20.0, ratio_ = 2.0,
+         gamma_ = 0.6, stiffness_damping_ = 1.0;
+  PetscInt steps_ = 3000;
+  lbm::FluidParams fluid_;
+  coupling::CouplingParameters coupling_;
+  fem::Partitioner partitioner_ = fem::Partitioner::Metis;
+};
+
+}  // namespace
+
+LBFE_REGISTER_SCENE(FibreInFlowScene, "fibre-in-flow",
+                    "clamped deformable FE fibre in a channel cross flow: tip deflection vs the static FE fibre");
+
+}  // namespace lbfe
