@@ -1,8 +1,33 @@
 #include "lbm/cell_flow.h"
 
+#include <cmath>
+
+#include "geometry/lattice.h"
 #include "lbm/field_output.h"
 
 namespace lbfe::lbm {
+
+PetscErrorCode MatchLatticeSolidFraction(
+    MPI_Comm comm, double target,
+    const std::function<PetscErrorCode(double, std::unique_ptr<geom::Assembly> *)> &build, double *fraction) {
+  PetscFunctionBeginUser;
+  double c = target, best = target, best_error = PETSC_MAX_REAL;
+  for (int it = 0; it < 12; ++it) {
+    std::unique_ptr<geom::Assembly> cell;
+    double porosity;
+    PetscCall(build(c, &cell));
+    PetscCall(geom::LatticePorosity(comm, *cell, &porosity));
+    const double error = (1.0 - porosity) - target;
+    if (std::fabs(error) < best_error) {
+      best_error = std::fabs(error);
+      best = c;
+    }
+    if (error == 0.0) break;
+    c -= error;
+  }
+  *fraction = best;
+  PetscFunctionReturn(0);
+}
 
 PetscErrorCode RunCellFlow(MPI_Comm comm, Timers &timers, const geom::Assembly &cell, const CellFlowSetup &s,
                            const std::function<PetscErrorCode()> &check_options, CellFlowResult *r) {
@@ -34,17 +59,17 @@ PetscErrorCode RunCellFlow(MPI_Comm comm, Timers &timers, const geom::Assembly &
     PetscCall(RunSteady(
         lf, s.steady,
         [&](double *q) {
-          double u[3];
+          double j[3];
           PetscFunctionBeginUser;
-          PetscCall(lf.MeanVelocity(u));
-          *q = u[s.axis];
+          PetscCall(lf.MeanMomentum(j, nullptr));
+          *q = j[s.axis];
           PetscFunctionReturn(0);
         },
         [&](PetscInt step) { return out.Maybe(lf, step); }, s.progress_interval, &r->steady));
   }
-  double u[3];
-  PetscCall(lf.MeanVelocity(u));
-  r->velocity = u[s.axis];
+  double j[3];
+  PetscCall(lf.MeanMomentum(j, &r->mean_density));
+  r->velocity = j[s.axis] / p.rho0;
   r->drag_exchange = 0.0;
   for (int b = 0; b < (int)cell.Size(); ++b) {
     double F[3];

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <string>
 
 #include "core/timers.h"
@@ -31,13 +32,22 @@ struct CellFlowSetup {
 };
 
 struct CellFlowResult {
-  double velocity = 0.0;          // superficial U along the axis
+  double velocity = 0.0;          // superficial U = ⟨ρu⟩/ρ₀ along the axis (μU = ν⟨ρu⟩ exactly)
+  double mean_density = 1.0;      // mean fluid density at the end (drifts with interpolated links)
   double drag_exchange = 0.0;     // momentum-exchange force on all bodies along the axis
   double force_balance = 0.0;     // drag_exchange / (force the drive put into the fluid): 1 when steady
   PetscInt fluid_nodes = 0;
   SteadyResult steady;
   std::size_t memory_bytes = 0;   // lattice storage on rank 0
 };
+
+// Solid fraction to build a cell with so that its lattice solid fraction (nodes inside bodies)
+// comes closest to `target`: the staircase body then has the volume of the exact one, which removes
+// the first-order error of the lattice solid fraction from the drag (the drag of dense arrays
+// changes by ~8 % per 0.01 of solid fraction). build(c, &cell) makes the cell for fraction c.
+PetscErrorCode MatchLatticeSolidFraction(
+    MPI_Comm comm, double target,
+    const std::function<PetscErrorCode(double, std::unique_ptr<geom::Assembly> *)> &build, double *fraction);
 
 // Runs the cell; before the steady loop calls check_options (the scene's ctx.CheckOptionsUsed).
 PetscErrorCode RunCellFlow(MPI_Comm comm, Timers &timers, const geom::Assembly &cell, const CellFlowSetup &setup,

@@ -20,6 +20,11 @@ PetscErrorCode ReadFluidOptions(OptionsBlock &opts, FluidParams *p) {
                       PETSC_MAX_REAL, true));
   PetscCall(opts.Real("-lbm_trt_magic", "TRT magic parameter (tau+ - 1/2)(tau- - 1/2); 3/16 puts bounce-back walls mid-link",
                       &p->trt_magic, 0.0, PETSC_MAX_REAL, true));
+  PetscInt boundary = p->boundary == StaticBoundary::HalfWay ? 0 : 1;
+  PetscCall(opts.Choice("-lbm_boundary",
+                        "static solids: halfway bounce-back, or interpolated (Bouzidi) bounce-back with the exact wall distance",
+                        {"halfway", "interpolated"}, &boundary));
+  p->boundary = boundary == 0 ? StaticBoundary::HalfWay : StaticBoundary::Interpolated;
   PetscCall(opts.Int("-lbm_check_interval", "stability check (NaN, density, |u| > 0.3) every N steps (0: never)",
                      &p->check_interval, 0));
   PetscFunctionReturn(0);
@@ -112,16 +117,29 @@ PetscErrorCode LatticeFluid::BuildNeighbours() {
 
 PetscErrorCode LatticeFluid::SetSolid(const geom::Assembly &assembly) {
   PetscFunctionBeginUser;
+  // q: where the segment from the fluid node centre along c_b first enters a body (bisection; the
+  // far end is solid by construction).
+  auto wall_fraction = [&assembly](PetscInt i, PetscInt j, PetscInt k, int dir) {
+    const double x[3] = {i + 0.5, j + 0.5, k + 0.5};
+    double lo = 0.0, hi = 1.0;
+    for (int it = 0; it < 40; ++it) {
+      const double t = 0.5 * (lo + hi);
+      const geom::Point p = {x[0] + t * kC[dir][0], x[1] + t * kC[dir][1], x[2] + t * kC[dir][2]};
+      (assembly.Contains(p) ? hi : lo) = t;
+    }
+    return 0.5 * (lo + hi);
+  };
   PetscCall(SetSolid(
       [&assembly](PetscInt i, PetscInt j, PetscInt k) {
         return assembly.BodyAt({i + 0.5, j + 0.5, k + 0.5});
       },
-      (int)assembly.Size()));
+      (int)assembly.Size(), wall_fraction));
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode LatticeFluid::SetSolid(const SolidFunction &body_at, int nbodies) {
+PetscErrorCode LatticeFluid::SetSolid(const SolidFunction &body_at, int nbodies, const WallFraction &wall_fraction) {
   PetscFunctionBeginUser;
+  wall_fraction_ = params_.boundary == StaticBoundary::Interpolated ? wall_fraction : nullptr;
   nbodies_ = nbodies;
   body_ft_.assign(6 * (std::size_t)nbodies, 0.0);
   const std::size_t cells = (std::size_t)(sx_ * sy_ * sz_);
@@ -157,6 +175,7 @@ PetscErrorCode LatticeFluid::SetSolid(const SolidFunction &body_at, int nbodies)
   for (std::int64_t k = 0; k < size_[2]; ++k)
     for (std::int64_t j = 0; j < size_[1]; ++j)
       for (std::int64_t i = 0; i < size_[0]; ++i) AddStaticLinks(Local(start_[0] + i, start_[1] + j, start_[2] + k));
+  wall_fraction_ = nullptr;  // the shape it refers to need not outlive SetSolid
   BuildRuns();
   PetscFunctionReturn(0);
 }
@@ -170,7 +189,16 @@ void LatticeFluid::AddStaticLinks(std::int64_t src) {
     // Link midpoint x + c/2 in global lattice coordinates (node at i + 1/2): the lever arm of its force.
     const std::array<double, 3> r = {start_[0] + li - 1 + 0.5 + 0.5 * kC[q][0], start_[1] + lj - 1 + 0.5 + 0.5 * kC[q][1],
                                      start_[2] + lk - 1 + 0.5 + 0.5 * kC[q][2]};
-    links_.push_back({src, dst, q, body_[dst], r});
+    double frac = 0.5;
+    std::int64_t behind = -1;
+    if (wall_fraction_ && type_[dst] == kSolid) {
+      frac = wall_fraction_(start_[0] + (PetscInt)li - 1, start_[1] + (PetscInt)lj - 1, start_[2] + (PetscInt)lk - 1, q);
+      // q < 1/2 interpolates with the fluid node behind x; without one, fall back to q >= 1/2 form.
+      const std::int64_t b = src - Offset(q);
+      if (frac < 0.5 && type_[b] == kFluid) behind = b;
+      if (frac < 0.5 && behind < 0) frac = 0.5;
+    }
+    links_.push_back({src, dst, q, body_[dst], r, frac, behind});
   }
 }
 
@@ -263,15 +291,25 @@ PetscErrorCode LatticeFluid::Exchange() {
 
 // Half-way bounce-back written into the slot the pull reads: the node beyond the link holds, in
 // direction b̄, what x sent along b (Ladd 1994); a moving wall subtracts 2 w_b ρ₀ (c_b·u_b)/c_s²
-// (Aidun, Lu & Ding 1998). Momentum exchange: the solid receives [2 f_b* − correction] c_b.
+// (Aidun, Lu & Ding 1998). Momentum exchange: the solid receives (f_b* + f_b̄) c_b, i.e.
+// [2 f_b* − correction] c_b. Interpolated links (Bouzidi et al. 2001, linear):
+//   q < 1/2:  f_b̄(x) = 2q f_b*(x) + (1 − 2q) f_b*(x − c_b)
+//   q ≥ 1/2:  f_b̄(x) = f_b*(x)/(2q) + (2q − 1)/(2q) f_b̄*(x)
 void LatticeFluid::BounceBack() {
   std::fill(body_ft_.begin(), body_ft_.end(), 0.0);
   for (const auto &L : links_) {
     const double fb = Slot(L.dir)[L.src];
-    Slot(Opposite(L.dir))[L.dst] = fb;
+    const int back = Opposite(L.dir);
+    double reflected = fb;
+    if (L.behind >= 0)
+      reflected = 2 * L.q * fb + (1 - 2 * L.q) * Slot(L.dir)[L.behind];
+    else if (L.q != 0.5)
+      reflected = fb / (2 * L.q) + (2 * L.q - 1) / (2 * L.q) * Slot(back)[L.src];
+    Slot(back)[L.dst] = reflected;
     if (L.body < 0) continue;
     double *ft = &body_ft_[6 * (std::size_t)L.body];
-    const double F[3] = {2 * fb * kC[L.dir][0], 2 * fb * kC[L.dir][1], 2 * fb * kC[L.dir][2]};
+    const double m = fb + reflected;
+    const double F[3] = {m * kC[L.dir][0], m * kC[L.dir][1], m * kC[L.dir][2]};
     ft[0] += F[0];
     ft[1] += F[1];
     ft[2] += F[2];
@@ -388,8 +426,8 @@ PetscErrorCode LatticeFluid::WarnParameters(double expected_velocity) const {
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode LatticeFluid::SumFluid(double sum[4]) const {
-  double local[4] = {0, 0, 0, 0};
+PetscErrorCode LatticeFluid::SumFluid(double sum[8]) const {
+  double local[8] = {0, 0, 0, 0, 0, 0, 0, 0};
   PetscFunctionBeginUser;
   for (const auto &r : runs_)
     for (std::int64_t c = r.base; c < r.base + r.length; ++c) {
@@ -399,13 +437,17 @@ PetscErrorCode LatticeFluid::SumFluid(double sum[4]) const {
       local[1] += u[1];
       local[2] += u[2];
       local[3] += 1.0;
+      local[4] += rho * u[0];
+      local[5] += rho * u[1];
+      local[6] += rho * u[2];
+      local[7] += rho;
     }
-  PetscCallMPI(MPI_Allreduce(local, sum, 4, MPI_DOUBLE, MPI_SUM, comm_));
+  PetscCallMPI(MPI_Allreduce(local, sum, 8, MPI_DOUBLE, MPI_SUM, comm_));
   PetscFunctionReturn(0);
 }
 
 PetscErrorCode LatticeFluid::MeanVelocity(double u[3]) const {
-  double s[4];
+  double s[8];
   PetscFunctionBeginUser;
   PetscCall(SumFluid(s));
   const double cells = (double)n_[0] * n_[1] * n_[2];
@@ -413,8 +455,18 @@ PetscErrorCode LatticeFluid::MeanVelocity(double u[3]) const {
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode LatticeFluid::MeanMomentum(double j[3], double *rho_mean) const {
+  double s[8];
+  PetscFunctionBeginUser;
+  PetscCall(SumFluid(s));
+  const double cells = (double)n_[0] * n_[1] * n_[2];
+  for (int d = 0; d < 3; ++d) j[d] = s[4 + d] / cells;
+  if (rho_mean) *rho_mean = s[3] > 0 ? s[7] / s[3] : params_.rho0;
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode LatticeFluid::MeanFluidVelocity(double u[3]) const {
-  double s[4];
+  double s[8];
   PetscFunctionBeginUser;
   PetscCall(SumFluid(s));
   for (int d = 0; d < 3; ++d) u[d] = s[3] > 0 ? s[d] / s[3] : 0.0;
@@ -422,7 +474,7 @@ PetscErrorCode LatticeFluid::MeanFluidVelocity(double u[3]) const {
 }
 
 PetscErrorCode LatticeFluid::FluidNodeCount(PetscInt *count) const {
-  double s[4];
+  double s[8];
   PetscFunctionBeginUser;
   PetscCall(SumFluid(s));
   *count = (PetscInt)std::llround(s[3]);

@@ -30,11 +30,15 @@ class StructuredFieldWriter;
 namespace lbfe::lbm {
 
 enum class Collision { BGK, TRT };
+// Static-solid links: half-way bounce-back (wall mid-link), or the linear interpolated bounce-back
+// of Bouzidi, Firdaouss & Lallemand (2001) with the wall distance q of the analytic shape.
+enum class StaticBoundary { HalfWay, Interpolated };
 
 struct FluidParams {
   Collision collision = Collision::TRT;
   double tau = 1.0;                 // sets ν = (τ − 1/2)/3 (τ⁺ for TRT)
   double trt_magic = 3.0 / 16.0;    // Λ = (τ⁺ − 1/2)(τ⁻ − 1/2)
+  StaticBoundary boundary = StaticBoundary::HalfWay;
   double rho0 = 1.0;
   std::array<double, 3> force{0, 0, 0};  // body force density (lattice units), Guo forcing
   int pressure_axis = -1;           // periodic axis with a density jump, −1: none
@@ -44,7 +48,7 @@ struct FluidParams {
   double Viscosity() const { return (tau - 0.5) / 3.0; }
 };
 
-// Reads -lbm_collision, -lbm_tau, -lbm_trt_magic, -lbm_check_interval into *p (defaults from *p).
+// Reads -lbm_collision, -lbm_tau, -lbm_trt_magic, -lbm_boundary, -lbm_check_interval into *p.
 PetscErrorCode ReadFluidOptions(OptionsBlock &opts, FluidParams *p);
 
 // Node types (the node_type output field).
@@ -62,8 +66,12 @@ class LatticeFluid {
                        const PetscInt procs[3] = nullptr);
   // Static solids: body id (>= 0) of the node at global (i, j, k), or −1 for fluid. Rebuilds the
   // node types, the fluid runs and the bounce-back links. Periodic axes wrap the indices given.
+  // The wall distance q of each link (interpolated boundary only) comes from `wall_fraction`
+  // (fluid node, direction) when given, else q = 1/2.
   using SolidFunction = std::function<int(PetscInt i, PetscInt j, PetscInt k)>;
-  PetscErrorCode SetSolid(const SolidFunction &body_at, int nbodies);
+  using WallFraction = std::function<double(PetscInt i, PetscInt j, PetscInt k, int dir)>;
+  PetscErrorCode SetSolid(const SolidFunction &body_at, int nbodies, const WallFraction &wall_fraction = nullptr);
+  // From analytic shapes: q by bisection of Assembly::Contains along each cut link.
   PetscErrorCode SetSolid(const geom::Assembly &assembly);
   // f = f^eq(ρ, u) on every node.
   PetscErrorCode Initialise(double rho, const double u[3]);
@@ -79,6 +87,9 @@ class LatticeFluid {
   // --- observables (collective) ---
   // Σ u over all nodes (solid = 0) / node count: the superficial velocity of a periodic cell.
   PetscErrorCode MeanVelocity(double u[3]) const;
+  // Σ ρu over all nodes / node count (superficial momentum), and the mean fluid density. The
+  // interpolated boundary does not conserve mass exactly; ρu stays steady while ρ drifts slowly.
+  PetscErrorCode MeanMomentum(double j[3], double *rho_mean) const;
   // Σ u over fluid nodes / fluid node count.
   PetscErrorCode MeanFluidVelocity(double u[3]) const;
   PetscErrorCode FluidNodeCount(PetscInt *count) const;
@@ -122,6 +133,8 @@ class LatticeFluid {
     std::int64_t src, dst;      // local flat indices: owned fluid node, node beyond the link
     int dir, body;              // direction into the solid; body id (−1: a wall)
     std::array<double, 3> r;    // link midpoint (global lattice coordinates), the torque lever arm
+    double q;                   // wall distance fraction (1/2: half-way)
+    std::int64_t behind;        // fluid node x − c_b for q < 1/2 interpolation, −1: none
   };
   struct MovingLink {
     std::int64_t src, dst;
@@ -135,10 +148,11 @@ class LatticeFluid {
   PetscErrorCode BuildNeighbours();
   void BuildRuns();
   void AddStaticLinks(std::int64_t src);
+  WallFraction wall_fraction_;
   PetscErrorCode Exchange();
   void BounceBack();
   void MacroscopicAt(std::int64_t c, double *rho, double u[3]) const;
-  PetscErrorCode SumFluid(double sum[4]) const;
+  PetscErrorCode SumFluid(double sum[8]) const;
   PetscErrorCode BodyForceTorque(int body, double ft[6]) const;
   double *Slot(int q) { return f_ + (std::size_t)q * stride_; }
   const double *Slot(int q) const { return f_ + (std::size_t)q * stride_; }

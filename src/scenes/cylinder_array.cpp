@@ -23,6 +23,9 @@ class CylinderArrayScene : public Scene {
                         true, false));
     PetscCall(opts.Real("-diameter_lu", "cylinder diameter in lattice units (sets the cell side)", &d_, 2.0));
     PetscCall(opts.Int("-thickness", "slab thickness along the cylinder axis (nodes)", &thickness_, 1));
+    PetscCall(opts.Bool("-match_lattice_fraction",
+                        "with -lbm_boundary halfway, build the body so that its lattice solid fraction matches -solid_fraction",
+                        &match_));
     PetscCall(opts.Real("-u_target", "superficial velocity the drive aims at (lattice units)", &u_target_, 0.0, 0.1,
                         true));
     PetscCall(lbm::ReadFluidOptions(opts, &setup_.fluid));
@@ -38,8 +41,14 @@ class CylinderArrayScene : public Scene {
     PetscCall(geom::SquareArraySide(ctx.comm, 0.5 * d_, c_, &side));
     const PetscInt L = std::max<PetscInt>(2, (PetscInt)std::lround(side));
     PetscCall(geom::SquareArrayRadius(ctx.comm, (double)L, c_, &radius));
+    auto build = [&](double c, std::unique_ptr<geom::Assembly> *cell) { return geom::BuildSquareArrayCell(ctx.comm, (double)L, c, (double)thickness_, cell); };
+    double c_build = c_;
+    // The interpolated boundary sees the exact surface; only the staircase needs the volume match.
+    if (match_ && setup_.fluid.boundary == lbm::StaticBoundary::HalfWay)
+      PetscCall(lbm::MatchLatticeSolidFraction(ctx.comm, c_, build, &c_build));
     std::unique_ptr<geom::Assembly> cell;
-    PetscCall(geom::BuildSquareArrayCell(ctx.comm, (double)L, c_, (double)thickness_, &cell));
+    PetscCall(build(c_build, &cell));
+    ctx.summary.Derived("solid_fraction_built", c_build);
 
     // 2. Drive: G from the reference drag at the target velocity, F/(μU) = G L² / (μ U).
     const double mu = setup_.fluid.rho0 * setup_.fluid.Viscosity();
@@ -72,6 +81,7 @@ class CylinderArrayScene : public Scene {
     ctx.summary.Reference("permeability", M_PI / (c_ * drag_ref));
     ctx.summary.Figure("superficial_velocity", r.velocity);
     ctx.summary.Figure("force_balance", r.force_balance);
+    ctx.summary.Figure("mean_density", r.mean_density);
     ctx.summary.Figure("steps", (double)r.steady.steps);
     ctx.summary.Figure("converged", r.steady.converged ? 1.0 : 0.0);
     PetscFunctionReturn(0);
@@ -80,6 +90,7 @@ class CylinderArrayScene : public Scene {
  private:
   double c_ = 0.1, d_ = 40.0, u_target_ = 5e-4;
   PetscInt thickness_ = 1;
+  PetscBool match_ = PETSC_TRUE;
   lbm::CellFlowSetup setup_;
 };
 

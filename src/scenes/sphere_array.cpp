@@ -21,6 +21,9 @@ class SphereArrayScene : public Scene {
     PetscCall(opts.Real("-solid_fraction", "sphere volume fraction c (simple cubic: c <= pi/6)", &c_, 0.0, M_PI / 6,
                         true, false));
     PetscCall(opts.Real("-diameter_lu", "sphere diameter in lattice units (sets the cube side)", &d_, 2.0));
+    PetscCall(opts.Bool("-match_lattice_fraction",
+                        "with -lbm_boundary halfway, build the body so that its lattice solid fraction matches -solid_fraction",
+                        &match_));
     PetscCall(opts.Real("-u_target", "superficial velocity the drive aims at (lattice units)", &u_target_, 0.0, 0.1,
                         true));
     PetscCall(lbm::ReadFluidOptions(opts, &setup_.fluid));
@@ -36,8 +39,14 @@ class SphereArrayScene : public Scene {
     PetscCall(geom::SimpleCubicSide(ctx.comm, 0.5 * d_, c_, &side));
     const PetscInt L = std::max<PetscInt>(2, (PetscInt)std::lround(side));
     PetscCall(geom::SimpleCubicRadius(ctx.comm, (double)L, c_, &radius));
+    auto build = [&](double c, std::unique_ptr<geom::Assembly> *cell) { return geom::BuildSimpleCubicCell(ctx.comm, (double)L, c, cell); };
+    double c_build = c_;
+    // The interpolated boundary sees the exact surface; only the staircase needs the volume match.
+    if (match_ && setup_.fluid.boundary == lbm::StaticBoundary::HalfWay)
+      PetscCall(lbm::MatchLatticeSolidFraction(ctx.comm, c_, build, &c_build));
     std::unique_ptr<geom::Assembly> cell;
-    PetscCall(geom::BuildSimpleCubicCell(ctx.comm, (double)L, c_, &cell));
+    PetscCall(build(c_build, &cell));
+    ctx.summary.Derived("solid_fraction_built", c_build);
 
     // 2. Drive: G from the reference drag at the target velocity, F = 6π μ a U K = G L³.
     const double mu = setup_.fluid.rho0 * setup_.fluid.Viscosity();
@@ -68,6 +77,7 @@ class SphereArrayScene : public Scene {
     ctx.summary.Figure("drag_coefficient_dilute_series", lbm::SphereArrayDragDilute(c_));
     ctx.summary.Figure("superficial_velocity", r.velocity);
     ctx.summary.Figure("force_balance", r.force_balance);
+    ctx.summary.Figure("mean_density", r.mean_density);
     ctx.summary.Figure("steps", (double)r.steady.steps);
     ctx.summary.Figure("converged", r.steady.converged ? 1.0 : 0.0);
     PetscFunctionReturn(0);
@@ -75,6 +85,7 @@ class SphereArrayScene : public Scene {
 
  private:
   double c_ = 0.125, d_ = 24.0, u_target_ = 5e-4;
+  PetscBool match_ = PETSC_TRUE;
   lbm::CellFlowSetup setup_;
 };
 

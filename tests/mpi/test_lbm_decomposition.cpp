@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 
 #include "lbm/lattice.h"
 
@@ -20,12 +21,14 @@ int Body(PetscInt i, PetscInt j, PetscInt k) {
   return -1;
 }
 
-double MaxDifference(const PetscInt procs[3], bool pressure, Collision collision) {
+double MaxDifference(const PetscInt procs[3], bool pressure, Collision collision,
+                     StaticBoundary boundary = StaticBoundary::HalfWay) {
   const PetscInt n[3] = {16, 12, 10};
   const bool periodic[3] = {true, false, true};
   FluidParams p;
   p.collision = collision;
   p.tau = 0.7;
+  p.boundary = boundary;
   if (pressure) {
     p.pressure_axis = 0;
     p.pressure_drop = 2e-3;
@@ -35,8 +38,17 @@ double MaxDifference(const PetscInt procs[3], bool pressure, Collision collision
   LatticeFluid par, ser;
   EXPECT_EQ(par.Setup(PETSC_COMM_WORLD, n, periodic, p, procs), 0);
   EXPECT_EQ(ser.Setup(PETSC_COMM_SELF, n, periodic, p), 0);
-  EXPECT_EQ(par.SetSolid(Body, 2), 0);
-  EXPECT_EQ(ser.SetSolid(Body, 2), 0);
+  if (boundary == StaticBoundary::HalfWay) {
+    EXPECT_EQ(par.SetSolid(Body, 2), 0);
+    EXPECT_EQ(ser.SetSolid(Body, 2), 0);
+  } else {
+    // The same bodies as analytic shapes, for the interpolated links' wall distances.
+    lbfe::geom::Assembly a({16, 12, 10}, {true, false, true});
+    a.Add(std::make_unique<lbfe::geom::Sphere>(lbfe::geom::Point{7, 6, 5}, 3.2));
+    a.Add(std::make_unique<lbfe::geom::Cylinder>(lbfe::geom::Point{1, 3, 5}, lbfe::geom::Point{0, 0, 1}, 2.1));
+    EXPECT_EQ(par.SetSolid(a), 0);
+    EXPECT_EQ(ser.SetSolid(a), 0);
+  }
   for (int s = 0; s < 120; ++s) {
     EXPECT_EQ(par.Step(), 0);
     EXPECT_EQ(ser.Step(), 0);
@@ -73,6 +85,13 @@ TEST(LbmDecomposition, TwoRanksMatchOneRankForEverySplit) {
     EXPECT_LT(MaxDifference(s, false, Collision::TRT), 1e-13) << "split " << s[0] << "x" << s[1] << "x" << s[2];
     EXPECT_LT(MaxDifference(s, false, Collision::BGK), 1e-13) << "split " << s[0] << "x" << s[1] << "x" << s[2];
   }
+}
+
+TEST(LbmDecomposition, InterpolatedBounceBackMatchesForEverySplit) {
+  const PetscInt splits[3][3] = {{2, 1, 1}, {1, 2, 1}, {1, 1, 2}};
+  for (const auto &s : splits)
+    EXPECT_LT(MaxDifference(s, false, Collision::TRT, StaticBoundary::Interpolated), 1e-13)
+        << "split " << s[0] << "x" << s[1] << "x" << s[2];
 }
 
 TEST(LbmDecomposition, PressureJumpAcrossTheRankBoundary) {
