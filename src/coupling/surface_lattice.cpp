@@ -275,9 +275,8 @@ PetscErrorCode SurfaceLattice::Place(const TriangleSurface &s, bool whole_bodies
 }
 
 void SurfaceLattice::Bin() {
-  // Voxel r spans [origin + r, origin + r + 1] (closed) around node r; a triangle goes into every
-  // voxel its bounding box touches, so a link, which lies in the two voxels of its end nodes,
-  // finds every triangle it can cross in their bins.
+  // Bin r holds every triangle whose bounding box meets [x_r - 1, x_r + 1]^3 (closed), x_r the
+  // position of node r: the reach of every link from r, so one bin serves all of a node's links.
   for (Placed &pl : placed_)
     for (int a = 0; a < 3; ++a) {
       pl.lo[a] = std::min({pl.p[0][a], pl.p[1][a], pl.p[2][a]});
@@ -287,8 +286,8 @@ void SurfaceLattice::Bin() {
   bin_touched_.clear();
   auto range = [&](const Placed &pl, PetscInt lo[3], PetscInt hi[3]) {
     for (int a = 0; a < 3; ++a) {
-      lo[a] = std::max<PetscInt>(0, static_cast<PetscInt>(std::ceil(pl.lo[a] - origin_[a] - 1.0 - 1e-9)));
-      hi[a] = std::min<PetscInt>(dim_[a] - 1, static_cast<PetscInt>(std::floor(pl.hi[a] - origin_[a] + 1e-9)));
+      lo[a] = std::max<PetscInt>(0, static_cast<PetscInt>(std::ceil(pl.lo[a] - origin_[a] - 1.5 - 1e-9)));
+      hi[a] = std::min<PetscInt>(dim_[a] - 1, static_cast<PetscInt>(std::floor(pl.hi[a] - origin_[a] + 0.5 + 1e-9)));
     }
   };
   PetscInt lo[3], hi[3];
@@ -552,8 +551,8 @@ PetscErrorCode SurfaceLattice::FindLinks() {
     if (!(near_[r] & 2u) || state_[r] != kFluid) continue;
     const PetscInt rx = r % dim_[0], ry = (r / dim_[0]) % dim_[1], rz = r / (dim_[0] * dim_[1]);
     if (!Owned(rx, ry, rz)) continue;
-    // The node's links into a body; their triangles are binned in the voxels of the two ends.
-    int nlinks = 0, ncells = 1;
+    // The node's links into a body (cells[1 + l]: the solid end of link l).
+    int nlinks = 0;
     cells[0] = r;
     Vec3 lo{0, 0, 0}, hi{0, 0, 0};
     for (int i = 1; i < kQ; ++i) {
@@ -565,7 +564,7 @@ PetscErrorCode SurfaceLattice::FindLinks() {
       const PetscInt rn = Linear(nx, ny, nz);
       if (state_[rn] == kFluid) continue;
       dirs[nlinks++] = i;
-      cells[ncells++] = rn;
+      cells[nlinks] = rn;
       for (int a = 0; a < 3; ++a) {
         lo[a] = std::min<double>(lo[a], kVelocity[i][a]);
         hi[a] = std::max<double>(hi[a], kVelocity[i][a]);
@@ -578,7 +577,7 @@ PetscErrorCode SurfaceLattice::FindLinks() {
       lo[a] += o[a];
       hi[a] += o[a];
     }
-    Gather(cells, ncells, lo, hi, &tris);
+    Gather(cells, 1, lo, hi, &tris);
     for (int l = 0; l < nlinks; ++l) {
       const int i = dirs[l];
       const int32_t b = state_[cells[l + 1]];
@@ -618,17 +617,10 @@ PetscErrorCode SurfaceLattice::FindLinks() {
 
 bool SurfaceLattice::ClosestOnBody(PetscInt r, PetscInt body, FlippedNode *out) const {
   const PetscInt rx = r % dim_[0], ry = (r / dim_[0]) % dim_[1], rz = r / (dim_[0] * dim_[1]);
-  PetscInt cells[27];
-  int n = 0;
-  for (int dz = -1; dz <= 1; ++dz)
-    for (int dy = -1; dy <= 1; ++dy)
-      for (int dx = -1; dx <= 1; ++dx) {
-        const PetscInt x = rx + dx, y = ry + dy, z = rz + dz;
-        if (x >= 0 && y >= 0 && z >= 0 && x < dim_[0] && y < dim_[1] && z < dim_[2]) cells[n++] = Linear(x, y, z);
-      }
   std::vector<PetscInt> tris;
   const Vec3 p = Position(rx, ry, rz);
-  Gather(cells, n, {p[0] - 1.5, p[1] - 1.5, p[2] - 1.5}, {p[0] + 1.5, p[1] + 1.5, p[2] + 1.5}, &tris);
+  // A flipped node is within the surface's motion (< 1) of it: its own bin reaches far enough.
+  Gather(&r, 1, {p[0] - 1, p[1] - 1, p[2] - 1}, {p[0] + 1, p[1] + 1, p[2] + 1}, &tris);
   double best = PETSC_MAX_REAL;
   for (PetscInt t : tris) {
     const Placed &pl = placed_[t];
