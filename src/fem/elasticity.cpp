@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <set>
+#include <utility>
 
 #include "fem/mesh.h"
 
@@ -124,6 +125,15 @@ PetscErrorCode ElasticSolid::BuildTables() {
       if (closure[2 * i] >= vstart_ && closure[2 * i] < vend_ && k < 4) pts[k++] = closure[2 * i];
     PetscCall(DMPlexRestoreTransitiveClosure(dm_, cstart + c, PETSC_TRUE, &n, &closure));
     PetscCheck(k == 4, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "cell %" PetscInt_FMT " has %" PetscInt_FMT " vertices, not 4", c, k);
+    // Vertices in ascending global id: the expanded dof indices of each element row are then
+    // sorted, which MatSetValues_SeqAIJ's row search exploits.
+    PetscInt ids[4];
+    for (int a = 0; a < 4; ++a) PetscCall(VertexIds(pts[a], &ids[a], nullptr));
+    for (int a = 1; a < 4; ++a)
+      for (int b = a; b > 0 && ids[b] < ids[b - 1]; --b) {
+        std::swap(ids[b], ids[b - 1]);
+        std::swap(pts[b], pts[b - 1]);
+      }
     PetscReal X[4][3];
     for (int a = 0; a < 4; ++a) {
       PetscCall(VertexIds(pts[a], &cell_vertex_[4 * c + a], &cell_offset_[4 * c + a]));

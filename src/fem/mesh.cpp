@@ -7,20 +7,7 @@
 #include <set>
 #include <sstream>
 
-#include "core/options.h"
-
 namespace lbfe::fem {
-
-PetscErrorCode ReadPartitionerOption(MPI_Comm comm, nlohmann::json *record, Partitioner *p) {
-  PetscInt choice = *p == Partitioner::Metis ? 0 : 1;
-  PetscFunctionBeginUser;
-  OptionsBlock opts(comm, "FE mesh partitioning", record);
-  PetscCall(opts.Begin());
-  PetscCall(opts.Choice("-fem_partitioner", "cell partitioner for the FE mesh", {"metis", "ptscotch"}, &choice));
-  PetscCall(opts.End());
-  *p = choice == 0 ? Partitioner::Metis : Partitioner::PTScotch;
-  PetscFunctionReturn(0);
-}
 
 // Checks on rank 0 that `path` is a complete MSH 2.2 / 4.1 file before PETSc parses it: PETSc's
 // reader reports a truncated file as a bare read error (or not at all), without naming the file.

@@ -9,8 +9,6 @@
 
 #include <petscdmplex.h>
 
-#include <nlohmann/json.hpp>
-
 #include <string>
 #include <vector>
 
@@ -27,9 +25,6 @@ struct PhysicalGroup {
 };
 
 enum class Partitioner { Metis, PTScotch };
-
-// Reads -fem_partitioner metis|ptscotch through OptionsBlock (recorded into `record`).
-PetscErrorCode ReadPartitionerOption(MPI_Comm comm, nlohmann::json *record, Partitioner *p);
 
 // Loads a gmsh MSH file (2.2 or 4.1, ASCII or binary) as an interpolated DMPlex on rank 0, checks it
 // (readable, complete, only linear tetrahedra, every group in `required` present), then partitions

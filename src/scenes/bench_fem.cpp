@@ -1,8 +1,8 @@
 // Scene `bench-fem`: where the FE time goes — assembly, K_eff + KSP setup (once), and the per-step
 // Newmark solve, on the clamped fibre. The step loop must contain no assembly and no solver setup.
-//   lbfe -scene bench-fem -elements_across 14 -steps 20                                  CG + GAMG
-//   lbfe -scene bench-fem -elements_across 14 -fem_ksp_type preonly -fem_pc_type cholesky \
-//        -fem_pc_factor_mat_solver_type mumps                                           cached Cholesky
+//   lbfe -scene bench-fem -elements_across 13 -steps 10                        CG + GAMG
+//   lbfe -scene bench-fem -elements_across 13 -fem_ksp_type preonly -fem_pc_type cholesky
+//        -fem_pc_factor_mat_solver_type mumps                                 cached Cholesky
 // Figures (s, max over ranks): assembly_s, setup_s (K_eff + preconditioner/factorisation), step_s
 // (mean per step), and the iterations of the last step.
 #include <petsctime.h>

@@ -10,6 +10,7 @@
 
 #include "core/progress.h"
 #include "fem/cantilever.h"
+#include "fem/fields.h"
 #include "fem/newmark.h"
 #include "io/timeseries.h"
 #include "scenes/scene.h"
@@ -86,6 +87,8 @@ class OscillatorScene : public Scene {
     const PetscReal e0 = ek + es;
     PetscReal drift = 0, e = e0;
     std::vector<PetscReal> crossings;  // times where the tip passes through 0 upwards (δ: + to -)
+    TetMeshFieldWriter writer;
+    PetscCall(fem::SetupSolidWriter(solid, ctx.output_dir, "oscillator", &writer));
     Progress progress(ctx.comm, nsteps, p_.dt, 0.0, "", 1.0, ctx.progress_interval);
     for (PetscInt n = 0; n < nsteps; ++n) {
       {
@@ -99,6 +102,10 @@ class OscillatorScene : public Scene {
       drift = PetscMax(drift, std::abs(e - e0) / e0);
       if (prev > 0 && delta <= 0) crossings.push_back(ti->Time() - p_.dt * delta / (delta - prev));
       PetscCall(series.Append({ti->Time(), delta, ek, es}));
+      if ((ctx.output_interval > 0 && (n + 1) % ctx.output_interval == 0) || n + 1 == nsteps) {
+        ScopedTimer t(ctx.timers, Module::IO);
+        PetscCall(fem::WriteSolidState(solid, writer, ti->Displacement(), n + 1, ti->Time()));
+      }
       PetscCall(progress.Update(n + 1));
     }
     PetscCall(series.Close());

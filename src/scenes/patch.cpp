@@ -7,6 +7,7 @@
 
 #include "core/options.h"
 #include "fem/elasticity.h"
+#include "fem/fields.h"
 #include "fem/mesh.h"
 #include "scenes/scene.h"
 
@@ -90,6 +91,10 @@ class PatchScene : public Scene {
     PetscCallMPI(MPI_Allreduce(&err, &gerr, 1, MPIU_REAL, MPI_MAX, ctx.comm));
     PetscCheck(std::isfinite(gerr), ctx.comm, PETSC_ERR_FP, "patch test strain error is not finite");
     ctx.summary.Figure("max_strain_error", gerr);
+    {
+      ScopedTimer t(ctx.timers, Module::IO);
+      PetscCall(fem::WriteSolidFields(solid, u, ctx.output_dir, "patch", 0, 0.0));
+    }
     PetscCall(VecDestroy(&u));
     PetscCall(VecDestroy(&F));
     PetscFunctionReturn(0);
