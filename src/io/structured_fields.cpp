@@ -37,7 +37,12 @@ PetscErrorCode StructuredFieldWriter::Write(PetscInt step, double time, const st
   PetscCallMPI(MPI_Comm_rank(comm_, &rank));
   std::snprintf(fname, sizeof fname, "%s_%08lld.h5", name_.c_str(), (long long)step);
   const AtomicPath path(dir_ + "/" + fname);
-  PetscCall(PetscViewerHDF5Open(comm_, path.Temporary().c_str(), FILE_MODE_WRITE, &viewer));
+  // The temporary name carries the process id: every rank must open rank 0's (a collective open of
+  // different names hangs in MPI_File_open).
+  char tmp[PETSC_MAX_PATH_LEN];
+  PetscCall(PetscStrncpy(tmp, path.Temporary().c_str(), sizeof tmp));
+  PetscCallMPI(MPI_Bcast(tmp, sizeof tmp, MPI_CHAR, 0, comm_));
+  PetscCall(PetscViewerHDF5Open(comm_, tmp, FILE_MODE_WRITE, &viewer));
   PetscCall(PetscViewerHDF5PushGroup(viewer, "/fields"));
   for (const auto &f : fields) {
     DM da;
