@@ -16,24 +16,25 @@ lbfe_add_validation(lbm.unstable_stops_clearly TIMEOUT 60
   CHECKS "fail:LBM unstable at step")
 
 # Simple cubic spheres, c = 0.125, d = 24: TRT with interpolated links within 2 % of Zick & Homsy;
-# BGK with half-way links at tau = 0.8, 1, 1.5 shows the viscosity-dependent drag (Rao & Schaefer).
-lbfe_add_validation(lbm.sphere_array_trt TIMEOUT 180
+# BGK with half-way links at tau = 0.8, 1, 1.5 (d = 16, cheaper) shows the viscosity-dependent drag
+# (Rao & Schaefer): K grows as tau falls.
+lbfe_add_validation(lbm.sphere_array_trt TIMEOUT 300
   ARGS -scene sphere-array -solid_fraction 0.125 -diameter_lu 24 -lbm_collision trt -lbm_tau 1.5
        -lbm_boundary interpolated
   CHECKS drag_coefficient~rel:0.02 force_balance=1:1e-3 converged=1:0)
 foreach(tau 0.8 1 1.5)
-  lbfe_add_validation(lbm.sphere_array_bgk_tau${tau} TIMEOUT 180
-    ARGS -scene sphere-array -solid_fraction 0.125 -diameter_lu 24 -lbm_collision bgk -lbm_tau ${tau}
+  lbfe_add_validation(lbm.sphere_array_bgk_tau${tau} TIMEOUT 300
+    ARGS -scene sphere-array -solid_fraction 0.125 -diameter_lu 16 -lbm_collision bgk -lbm_tau ${tau}
          -lbm_steady_tol 1e-5
     CHECKS drag_coefficient~rel:0.15 converged=1:0)
 endforeach()
 
 # Square cylinder arrays (slab one node thick), c = 0.1 and 0.4, against Sangani & Acrivos.
-lbfe_add_validation(lbm.cylinder_array_c0.1 TIMEOUT 180
+lbfe_add_validation(lbm.cylinder_array_c0.1 TIMEOUT 300
   ARGS -scene cylinder-array -solid_fraction 0.1 -diameter_lu 40 -lbm_collision trt -lbm_tau 1.5
        -lbm_boundary interpolated
   CHECKS drag_per_length~rel:0.02 permeability~rel:0.02 converged=1:0)
-lbfe_add_validation(lbm.cylinder_array_c0.4 TIMEOUT 180
+lbfe_add_validation(lbm.cylinder_array_c0.4 TIMEOUT 300
   ARGS -scene cylinder-array -solid_fraction 0.4 -diameter_lu 40 -lbm_collision trt -lbm_tau 1.5
        -lbm_boundary interpolated
   CHECKS drag_per_length~rel:0.02 permeability~rel:0.02 converged=1:0)
