@@ -211,7 +211,9 @@ PetscErrorCode ElasticSolid::Assemble() {
   PetscCall(MatCreate(comm, &K_));
   PetscCall(MatSetSizes(K_, nlocal, nlocal, nglobal_, nglobal_));
   PetscCall(MatSetBlockSize(K_, 3));
-  PetscCall(MatSetType(K_, MATAIJ));
+  // Assembled as BAIJ (one search per 3x3 block instead of per entry), converted to AIJ for the
+  // solvers (GAMG and MUMPS Cholesky take AIJ).
+  PetscCall(MatSetType(K_, MATBAIJ));
   PetscCall(MatCreate(comm, &pre));
   PetscCall(MatSetSizes(pre, nlocal, nlocal, nglobal_, nglobal_));
   PetscCall(MatSetBlockSize(pre, 3));
@@ -253,6 +255,8 @@ PetscErrorCode ElasticSolid::Assemble() {
   PetscCall(MatAssemblyBegin(M_, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(K_, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(M_, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatConvert(K_, MATAIJ, MAT_INPLACE_MATRIX, &K_));
+  PetscCall(MatConvert(M_, MATAIJ, MAT_INPLACE_MATRIX, &M_));
   PetscCall(MatSetOption(K_, MAT_SPD, PETSC_TRUE));
   PetscCall(MatSetOption(M_, MAT_SPD, PETSC_TRUE));
   // 4. Lumped mass: row sums of the consistent mass (ρV/4 per vertex and component).
