@@ -118,6 +118,30 @@ TEST(LbmBounceBack, ClosedBoxWithABodyConservesMassAndFeelsNoForceAtRest) {
   for (int d = 0; d < 3; ++d) EXPECT_NEAR(F[d], 0.0, 1e-13);
 }
 
+// Momentum-exchange torque: a block centred at c in a body-force-driven periodic box feels a
+// drag F along x; by symmetry its torque about c vanishes, so the torque about the origin is c × F.
+TEST(LbmBounceBack, TorqueAboutTheCentreOfASymmetricBodyVanishes) {
+  const PetscInt n[3] = {12, 12, 12};
+  const bool per[3] = {true, true, true};
+  FluidParams p;
+  p.tau = 0.8;
+  p.force = {1e-5, 0, 0};
+  LatticeFluid lf;
+  ASSERT_EQ(lf.Setup(PETSC_COMM_SELF, n, per, p), 0);
+  ASSERT_EQ(lf.SetSolid([](PetscInt i, PetscInt j, PetscInt k) { return (i >= 4 && i < 8 && j >= 4 && j < 8 && k >= 4 && k < 8) ? 0 : -1; }, 1),
+            0);
+  for (int s = 0; s < 300; ++s) ASSERT_EQ(lf.Step(), 0);
+  double F[3], Tc[3], T0[3];
+  const double c[3] = {6, 6, 6}, origin[3] = {0, 0, 0};
+  ASSERT_EQ(lf.BodyForce(0, F), 0);
+  ASSERT_EQ(lf.BodyTorque(0, c, Tc), 0);
+  ASSERT_EQ(lf.BodyTorque(0, origin, T0), 0);
+  EXPECT_GT(F[0], 1e-4) << "the block must feel the drag of the driven flow";
+  for (int d = 0; d < 3; ++d) EXPECT_NEAR(Tc[d], 0.0, 1e-12);
+  EXPECT_NEAR(T0[1], c[2] * F[0] - c[0] * F[2], 1e-12);
+  EXPECT_NEAR(T0[2], c[0] * F[1] - c[1] * F[0], 1e-12);
+}
+
 // Plane Couette flow: wall at y = 0 at rest, wall at y = H moving with U through the moving-link
 // hook. Half-way bounce-back makes the linear profile u_x = U (j + 1/2)/H exact, and the force on
 // the moving wall is the shear stress −μ U/H per unit area.
