@@ -129,7 +129,12 @@ PetscErrorCode SurfaceExchange::Route(const SourceSurface &mine, bool whole_bodi
     size_t offset;
   };
   std::vector<Incoming> tris;
-  std::map<PetscInt, std::pair<size_t, PetscMPIInt>> vertex;  // gid -> (offset of x in recv, source)
+  struct Seen {
+    PetscInt gid;
+    PetscMPIInt source;
+    size_t offset;  // of its x in recv
+  };
+  std::vector<Seen> seen;
   size_t off = 0;
   for (int r = 0; r < size_; ++r) {
     for (int c = 0; c < counts[r]; c += kTriangleDoubles, off += kTriangleDoubles) {
@@ -138,29 +143,34 @@ PetscErrorCode SurfaceExchange::Route(const SourceSurface &mine, bool whole_bodi
       in.body = static_cast<PetscInt>(recv[off + 3]);
       in.offset = off;
       tris.push_back(in);
-      for (int k = 0; k < 3; ++k) vertex.emplace(in.g[k], std::make_pair(off + 4 + 3 * k, (PetscMPIInt)r));
+      for (int k = 0; k < 3; ++k) seen.push_back({in.g[k], (PetscMPIInt)r, off + 4 + 3 * k});
     }
   }
   std::sort(tris.begin(), tris.end(), [](const Incoming &a, const Incoming &b) { return a.g < b.g; });
   tris.erase(std::unique(tris.begin(), tris.end(), [](const Incoming &a, const Incoming &b) { return a.g == b.g; }),
              tris.end());
-  local->x.clear();
-  local->v.clear();
+  // Stable: among copies of a vertex the first kept is from the lowest sending rank.
+  std::stable_sort(seen.begin(), seen.end(), [](const Seen &a, const Seen &b) { return a.gid < b.gid; });
+  seen.erase(std::unique(seen.begin(), seen.end(), [](const Seen &a, const Seen &b) { return a.gid == b.gid; }),
+             seen.end());
+  local->x.resize(seen.size());
+  local->v.resize(seen.size());
   local->tri.clear();
   local->body.clear();
-  local_gid_.clear();
-  local_source_.clear();
-  std::map<PetscInt, PetscInt> index;
-  for (const auto &[g, where] : vertex) {
-    index[g] = static_cast<PetscInt>(local_gid_.size());
-    local_gid_.push_back(g);
-    local_source_.push_back(where.second);
-    const size_t xo = where.first, vo = where.first + 9;
-    local->x.push_back({recv[xo], recv[xo + 1], recv[xo + 2]});
-    local->v.push_back({recv[vo], recv[vo + 1], recv[vo + 2]});
+  local_gid_.resize(seen.size());
+  local_source_.resize(seen.size());
+  for (size_t j = 0; j < seen.size(); ++j) {
+    local_gid_[j] = seen[j].gid;
+    local_source_[j] = seen[j].source;
+    const size_t xo = seen[j].offset, vo = seen[j].offset + 9;
+    local->x[j] = {recv[xo], recv[xo + 1], recv[xo + 2]};
+    local->v[j] = {recv[vo], recv[vo + 1], recv[vo + 2]};
   }
+  auto index = [&](PetscInt g) {
+    return static_cast<PetscInt>(std::lower_bound(local_gid_.begin(), local_gid_.end(), g) - local_gid_.begin());
+  };
   for (const Incoming &in : tris) {
-    local->tri.push_back({index[in.g[0]], index[in.g[1]], index[in.g[2]]});
+    local->tri.push_back({index(in.g[0]), index(in.g[1]), index(in.g[2])});
     local->body.push_back(in.body);
   }
   received_ = static_cast<PetscInt>(tris.size());

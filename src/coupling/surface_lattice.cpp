@@ -277,11 +277,16 @@ PetscErrorCode SurfaceLattice::Place(const TriangleSurface &s, bool whole_bodies
 void SurfaceLattice::Bin() {
   // Bin r holds every triangle whose bounding box meets [x_r - 1, x_r + 1]^3 (closed), x_r the
   // position of node r: the reach of every link from r, so one bin serves all of a node's links.
-  for (Placed &pl : placed_)
+  for (Placed &pl : placed_) {
     for (int a = 0; a < 3; ++a) {
       pl.lo[a] = std::min({pl.p[0][a], pl.p[1][a], pl.p[2][a]});
       pl.hi[a] = std::max({pl.p[0][a], pl.p[1][a], pl.p[2][a]});
     }
+    const Vec3 e1{pl.p[1][0] - pl.p[0][0], pl.p[1][1] - pl.p[0][1], pl.p[1][2] - pl.p[0][2]};
+    const Vec3 e2{pl.p[2][0] - pl.p[0][0], pl.p[2][1] - pl.p[0][1], pl.p[2][2] - pl.p[0][2]};
+    pl.n = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    pl.d = pl.n[0] * pl.p[0][0] + pl.n[1] * pl.p[0][1] + pl.n[2] * pl.p[0][2];
+  }
   for (PetscInt r : bin_touched_) bin_count_[r] = 0;
   bin_touched_.clear();
   auto range = [&](const Placed &pl, PetscInt lo[3], PetscInt hi[3]) {
@@ -593,6 +598,13 @@ PetscErrorCode SurfaceLattice::FindLinks() {
         if (pl.body != b || pl.hi[0] < llo[0] || pl.lo[0] > lhi[0] || pl.hi[1] < llo[1] || pl.lo[1] > lhi[1] ||
             pl.hi[2] < llo[2] || pl.lo[2] > lhi[2])
           continue;
+        // Both ends clearly on one side of the triangle's plane: no crossing. Only a quick reject;
+        // the margin leaves every near-plane case to the watertight test.
+        const double so = pl.n[0] * o[0] + pl.n[1] * o[1] + pl.n[2] * o[2] - pl.d;
+        const double se = so + pl.n[0] * kVelocity[i][0] + pl.n[1] * kVelocity[i][1] + pl.n[2] * kVelocity[i][2];
+        const double margin = 1e-9 * (std::fabs(pl.n[0]) + std::fabs(pl.n[1]) + std::fabs(pl.n[2])) *
+                              (1.0 + std::fabs(o[0]) + std::fabs(o[1]) + std::fabs(o[2]));
+        if ((so > margin && se > margin) || (so < -margin && se < -margin)) continue;
         double tc;
         Vec3 w;
         if (!CrossLine(o, kVelocity[i], pl.p, &tc, &w)) continue;

@@ -99,6 +99,8 @@ class SurfaceLattice {
   struct Placed {  // a triangle, or its periodic image, near the region
     std::array<Vec3, 3> p;
     Vec3 lo, hi;  // bounding box
+    Vec3 n;       // (p1 - p0) x (p2 - p0)
+    double d;     // n . p0
     Vec3 shift;
     PetscInt tri, body;
   };
