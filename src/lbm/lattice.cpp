@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <cstring>
 
+#include <sys/mman.h>
+
 #include "io/structured_fields.h"
 #include "lbm/d3q19.h"
 
@@ -74,9 +76,14 @@ PetscErrorCode LatticeFluid::Setup(MPI_Comm comm, const PetscInt n[3], const boo
   sz_ = size_[2] + 2;
   const std::size_t cells = (std::size_t)(sx_ * sy_ * sz_);
   stride_ = (cells + 7) / 8 * 8;
-  const std::size_t bytes = kQ * stride_ * sizeof(double);
-  f_ = static_cast<double *>(std::aligned_alloc(64, bytes));
-  g_ = static_cast<double *>(std::aligned_alloc(64, bytes));
+  // 2 MB-aligned and advised as huge pages: the sweep walks 38 streams at once, which with 4 KB
+  // pages misses the TLB every few nodes.
+  constexpr std::size_t kHuge = 2u << 20;
+  const std::size_t bytes = (kQ * stride_ * sizeof(double) + kHuge - 1) / kHuge * kHuge;
+  f_ = static_cast<double *>(std::aligned_alloc(kHuge, bytes));
+  g_ = static_cast<double *>(std::aligned_alloc(kHuge, bytes));
+  if (f_) (void)madvise(f_, bytes, MADV_HUGEPAGE);
+  if (g_) (void)madvise(g_, bytes, MADV_HUGEPAGE);
   PetscCheck(f_ && g_, PETSC_COMM_SELF, PETSC_ERR_MEM, "Cannot allocate %.3g GB for the lattice populations",
              2.0 * bytes / 1e9);
   std::memset(f_, 0, bytes);

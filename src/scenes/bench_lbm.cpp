@@ -6,6 +6,7 @@
 //   lbfe -scene bench-lbm -n 128 -steps 100
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <vector>
 
 #include "core/options.h"
@@ -16,6 +17,12 @@
 namespace lbfe {
 
 namespace {
+
+double CpuSeconds() {
+  timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
 
 // STREAM triad bandwidth (bytes/s, summed over ranks) counted as STREAM does: 24 B per element.
 PetscErrorCode TriadBandwidth(MPI_Comm comm, std::size_t elements, int repeats, double *bandwidth) {
@@ -69,13 +76,14 @@ class BenchLbmScene : public Scene {
       PetscCall(lf.Initialise(1.0, u0));
     }
     PetscCall(ctx.CheckOptionsUsed());
-    double seconds;
+    double seconds, cpu;
     {
       ScopedTimer t(ctx.timers, Module::LBM);
       for (int s = 0; s < 5; ++s) PetscCall(lf.Step());
       PetscCallMPI(MPI_Barrier(ctx.comm));
-      const double t0 = MPI_Wtime();
+      const double t0 = MPI_Wtime(), c0 = CpuSeconds();
       for (PetscInt s = 0; s < steps_; ++s) PetscCall(lf.Step());
+      cpu = CpuSeconds() - c0;
       PetscCallMPI(MPI_Barrier(ctx.comm));
       seconds = MPI_Wtime() - t0;
     }
@@ -94,6 +102,12 @@ class BenchLbmScene : public Scene {
     ctx.summary.Figure("roofline_fraction", mlups * 1e6 * bytes / bandwidth);
     ctx.summary.Figure("memory_bytes_per_cell", (double)total / cells);
     ctx.summary.Figure("seconds", seconds);
+    // On a shared machine the wall clock includes time other processes held the cores; the CPU
+    // time of the slowest rank shows what the kernel does while it runs.
+    double cpu_max;
+    PetscCallMPI(MPI_Allreduce(&cpu, &cpu_max, 1, MPI_DOUBLE, MPI_MAX, ctx.comm));
+    ctx.summary.Figure("cpu_seconds", cpu_max);
+    ctx.summary.Figure("mlups_cpu_time", cells * steps_ / cpu_max / 1e6);
     PetscFunctionReturn(0);
   }
 
