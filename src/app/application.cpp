@@ -13,7 +13,7 @@ namespace lbfe {
 
 PetscErrorCode RunContext::CheckOptionsUsed() const {
   PetscFunctionBeginUser;
-  PetscCall(CheckAllOptionsUsed(comm));
+  PetscCall(CheckAllOptionsUsed(comm, false));
   PetscFunctionReturn(0);
 }
 
@@ -117,7 +117,7 @@ PetscErrorCode RunApplication(MPI_Comm comm, int *exit_status) {
   PetscCall(ctx.WriteSummary());
 
   PetscErrorCode ierr = scene->Run(ctx);
-  if (!ierr) ierr = ctx.CheckOptionsUsed();
+  if (!ierr) ierr = CheckAllOptionsUsed(comm, true);
   nlohmann::json timings;
   PetscCall(ctx.timers.ToJson(comm, &timings));
   timings["wall"] = MPI_Wtime() - wall_start;

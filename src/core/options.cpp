@@ -127,7 +127,13 @@ PetscErrorCode OptionsBlock::RealArray(const char *name, const char *help, std::
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode CheckAllOptionsUsed(MPI_Comm comm) {
+// Options PETSc reads lazily, after a solve or at destruction: -*_view*, -*_converged_reason.
+static bool IsLazyViewerOption(const std::string &name) {
+  return name.find("_view") != std::string::npos || name.rfind("view", 0) == 0 ||
+         name.find("converged_reason") != std::string::npos;
+}
+
+PetscErrorCode CheckAllOptionsUsed(MPI_Comm comm, bool final) {
   PetscInt n = 0;
   char **names = nullptr, **values = nullptr;
   PetscFunctionBeginUser;
@@ -140,6 +146,7 @@ PetscErrorCode CheckAllOptionsUsed(MPI_Comm comm) {
     if (nm == "options_left" || nm == "log_view" || nm == "malloc_dump" || nm == "memory_view" ||
         nm.rfind("log_view", 0) == 0 || nm == "options_view" || nm == "history")
       continue;
+    if (!final && IsLazyViewerOption(nm)) continue;
     unused << "  -" << nm << (values[i] ? std::string(" ") + values[i] : std::string()) << "\n";
     ++count;
   }

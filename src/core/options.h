@@ -52,8 +52,10 @@ class OptionsBlock {
 };
 
 // Errors if an option in the database was never consumed (a typo), naming each one.
-// Call once every object that reads options (KSP, DM, ...) has been set up.
-PetscErrorCode CheckAllOptionsUsed(MPI_Comm comm);
+// Call once every object that reads options (KSP, DM, ...) has been set up. Viewer options that PETSc
+// reads only after a solve (-ksp_view, -ksp_converged_reason, -mat_view, ...) are not yet used then:
+// with final = false they pass; the final check at the end of the run (final = true) is strict.
+PetscErrorCode CheckAllOptionsUsed(MPI_Comm comm, bool final = true);
 
 // The options the user gave (command line and options files), as name -> value strings.
 PetscErrorCode UserOptions(nlohmann::json *out);

@@ -82,4 +82,14 @@ TEST(Options, MistypedOptionIsReported) {
   EXPECT_EQ(lbfe::CheckAllOptionsUsed(PETSC_COMM_SELF), 0);
 }
 
+TEST(Options, LazyViewerOptionsPassTheEarlyCheckButNotTheFinalOne) {
+  PetscOptionsSetValue(nullptr, "-t_ksp_converged_reason", nullptr);
+  EXPECT_EQ(lbfe::CheckAllOptionsUsed(PETSC_COMM_SELF, false), 0);
+  {
+    Silence s;
+    EXPECT_EQ(lbfe::CheckAllOptionsUsed(PETSC_COMM_SELF, true), PETSC_ERR_ARG_WRONG);
+  }
+  PetscOptionsClearValue(nullptr, "-t_ksp_converged_reason");
+}
+
 }  // namespace
