@@ -24,10 +24,11 @@ constexpr bool MomentsSpelledOutMatch() {
 static_assert(MomentsSpelledOutMatch(), "CollideChunk's momentum sums must follow the d3q19.h velocity order");
 
 constexpr int kChunk = 8;  // nodes per chunk: the loops over a chunk vectorise over local arrays
+constexpr int kPrefetch = 32;  // nodes ahead (8 cache lines per stream)
 
 // Stores a chunk row; a full, 16-byte aligned chunk goes out with non-temporal stores, which skip
 // the read-for-ownership of dst and keep the sweep at 19 loads + 19 stores per node.
-inline void StoreRow(double *dst, const double *v, int n) {
+__attribute__((always_inline)) inline void StoreRow(double *dst, const double *v, int n) {
   if (n == kChunk && (reinterpret_cast<std::uintptr_t>(dst) & 15) == 0) {
     for (int l = 0; l < kChunk; l += 2) _mm_stream_pd(dst + l, _mm_loadu_pd(v + l));
   } else {
@@ -40,7 +41,7 @@ inline void StoreRow(double *dst, const double *v, int n) {
 //   f_a* = f_a − ω⁺(f_a⁺ − f_a^{eq+}) − ω⁻(f_a⁻ − f_a^{eq−}) + (1 − ω⁺/2) S_a⁺ + (1 − ω⁻/2) S_a⁻
 // with S_a = w_a [3 (c_a − u)·F + 9 (c_a·u)(c_a·F)] split into even and odd parts, u = (Σ f c + F/2)/ρ.
 template <bool kForce>
-inline void CollideChunk(double f[kQ][kChunk], int n, const CollisionRates &r) {
+__attribute__((always_inline)) inline void CollideChunk(double f[kQ][kChunk], int n, const CollisionRates &r) {
   const double wp = r.omega_plus, wm = r.omega_minus;
   const double sp = 1.0 - 0.5 * wp, sm = 1.0 - 0.5 * wm;
   const double Fx = r.force[0], Fy = r.force[1], Fz = r.force[2];
@@ -90,7 +91,7 @@ inline void CollideChunk(double f[kQ][kChunk], int n, const CollisionRates &r) {
 }
 
 template <bool kForce>
-void Sweep(const double *src, double *dst, std::size_t stride, const std::int64_t offset[kQ], const FluidRun *runs,
+__attribute__((always_inline)) inline void Sweep(const double *src, double *dst, std::size_t stride, const std::int64_t offset[kQ], const FluidRun *runs,
            std::size_t nruns, const CollisionRates &rates) {
   alignas(64) double f[kQ][kChunk];
   for (std::size_t r = 0; r < nruns; ++r) {
@@ -108,6 +109,8 @@ void Sweep(const double *src, double *dst, std::size_t stride, const std::int64_
         // Constant trip count: vector loads (a variable count becomes a slow `rep movs`).
         for (int q = 0; q < kQ; ++q) {
           const double *s = src + q * stride + at - offset[q];
+          // 19 read streams outrun the hardware prefetchers: ask for the lines kPrefetch nodes ahead.
+          __builtin_prefetch(s + kPrefetch, 0, 0);
           for (int l = 0; l < kChunk; ++l) f[q][l] = s[l];
         }
       } else {
@@ -124,15 +127,29 @@ void Sweep(const double *src, double *dst, std::size_t stride, const std::int64_
   _mm_sfence();
 }
 
+// The sweep is compiled for AVX2 + FMA and AVX-512 besides the baseline, picked at load time
+// (GCC function multi-versioning): the collision is arithmetic enough that vector width shows.
+#define LBFE_KERNEL_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+
+LBFE_KERNEL_CLONES void SweepForced(const double *src, double *dst, std::size_t stride, const std::int64_t offset[kQ],
+                                    const FluidRun *runs, std::size_t nruns, const CollisionRates &rates) {
+  Sweep<true>(src, dst, stride, offset, runs, nruns, rates);
+}
+
+LBFE_KERNEL_CLONES void SweepUnforced(const double *src, double *dst, std::size_t stride, const std::int64_t offset[kQ],
+                                      const FluidRun *runs, std::size_t nruns, const CollisionRates &rates) {
+  Sweep<false>(src, dst, stride, offset, runs, nruns, rates);
+}
+
 }  // namespace
 
 void StreamCollide(const double *src, double *dst, std::size_t stride, const std::int64_t offset[kQ],
                    const FluidRun *runs, std::size_t nruns, const CollisionRates &rates) {
   const bool forced = rates.force[0] != 0.0 || rates.force[1] != 0.0 || rates.force[2] != 0.0;
   if (forced)
-    Sweep<true>(src, dst, stride, offset, runs, nruns, rates);
+    SweepForced(src, dst, stride, offset, runs, nruns, rates);
   else
-    Sweep<false>(src, dst, stride, offset, runs, nruns, rates);
+    SweepUnforced(src, dst, stride, offset, runs, nruns, rates);
 }
 
 }  // namespace lbfe::lbm
