@@ -59,14 +59,22 @@ PetscErrorCode SurfaceExchange::Route(const SourceSurface &mine, bool whole_bodi
   PetscFunctionBeginUser;
   PetscCheck(!regions_.empty(), PETSC_COMM_SELF, PETSC_ERR_ORDER, "SurfaceExchange::Route called before Setup");
   const size_t nt = mine.tri.size();
-  std::vector<std::array<PetscInt, 3>> idx(nt);
-  for (size_t t = 0; t < nt; ++t)
-    for (int k = 0; k < 3; ++k) {
-      idx[t][k] = mine.Find(mine.tri[t][k]);
-      PetscCheck(idx[t][k] >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
-                 "SourceSurface: triangle %zu uses vertex %" PetscInt_FMT " that is not in its vertex list", t,
-                 mine.tri[t][k]);
-    }
+  if (mine.tri != sent_tri_ || mine.vertex != sent_vertex_) {
+    sent_idx_.resize(nt);
+    for (size_t t = 0; t < nt; ++t)
+      for (int k = 0; k < 3; ++k) {
+        sent_idx_[t][k] = mine.Find(mine.tri[t][k]);
+        PetscCheck(sent_idx_[t][k] >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
+                   "SourceSurface: triangle %zu uses vertex %" PetscInt_FMT " that is not in its vertex list", t,
+                   mine.tri[t][k]);
+      }
+    sent_tri_ = mine.tri;
+    sent_vertex_ = mine.vertex;
+  }
+  PetscCheck(mine.x.size() == mine.vertex.size() && mine.v.size() == mine.vertex.size(), PETSC_COMM_SELF,
+             PETSC_ERR_ARG_SIZ, "SourceSurface: %zu vertices but %zu positions and %zu velocities", mine.vertex.size(),
+             mine.x.size(), mine.v.size());
+  const std::vector<std::array<PetscInt, 3>> &idx = sent_idx_;
   // Bounding boxes: of each triangle, or of each triangle's whole body (global reduction).
   std::vector<double> lo(3 * nt), hi(3 * nt);
   for (size_t t = 0; t < nt; ++t)
@@ -121,6 +129,28 @@ PetscErrorCode SurfaceExchange::Route(const SourceSurface &mine, bool whole_bodi
   std::vector<int> counts;
   PetscCall(AllToAll(comm_, send, &recv, &counts));
 
+  // The same triangles from the same ranks in the same order as last time: the same local surface,
+  // with new positions and velocities.
+  const size_t nrecv = recv.size() / kTriangleDoubles;
+  bool same = counts == recv_counts_ && recv_keys_.size() == 4 * nrecv;
+  for (size_t t = 0; t < nrecv && same; ++t)
+    for (int k = 0; k < 4 && same; ++k) same = recv[kTriangleDoubles * t + k] == recv_keys_[4 * t + k];
+  if (same) {
+    local->x.resize(vertex_offset_.size());
+    local->v.resize(vertex_offset_.size());
+    for (size_t j = 0; j < vertex_offset_.size(); ++j) {
+      const size_t xo = vertex_offset_[j], vo = xo + 9;
+      local->x[j] = {recv[xo], recv[xo + 1], recv[xo + 2]};
+      local->v[j] = {recv[vo], recv[vo + 1], recv[vo + 2]};
+    }
+    local->tri = local_tri_;
+    local->body = local_body_;
+    PetscFunctionReturn(0);
+  }
+  recv_counts_ = counts;
+  recv_keys_.resize(4 * nrecv);
+  for (size_t t = 0; t < nrecv; ++t)
+    for (int k = 0; k < 4; ++k) recv_keys_[4 * t + k] = recv[kTriangleDoubles * t + k];
   // Unpack: one local vertex per global id (the lowest sending rank is its return address), one
   // triangle per distinct vertex triple (a triangle reaches a rank once per sender at most).
   struct Incoming {
@@ -159,9 +189,11 @@ PetscErrorCode SurfaceExchange::Route(const SourceSurface &mine, bool whole_bodi
   local->body.clear();
   local_gid_.resize(seen.size());
   local_source_.resize(seen.size());
+  vertex_offset_.resize(seen.size());
   for (size_t j = 0; j < seen.size(); ++j) {
     local_gid_[j] = seen[j].gid;
     local_source_[j] = seen[j].source;
+    vertex_offset_[j] = seen[j].offset;
     const size_t xo = seen[j].offset, vo = seen[j].offset + 9;
     local->x[j] = {recv[xo], recv[xo + 1], recv[xo + 2]};
     local->v[j] = {recv[vo], recv[vo + 1], recv[vo + 2]};
@@ -174,6 +206,8 @@ PetscErrorCode SurfaceExchange::Route(const SourceSurface &mine, bool whole_bodi
     local->body.push_back(in.body);
   }
   received_ = static_cast<PetscInt>(tris.size());
+  local_tri_ = local->tri;
+  local_body_ = local->body;
   PetscFunctionReturn(0);
 }
 

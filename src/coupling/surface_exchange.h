@@ -9,6 +9,9 @@
 // each body that reaches a region (the column inside test needs closed bodies).
 // Forces on the received vertices go back, summed per vertex, to the rank that sent the vertex (the
 // lowest such rank when several did), again with one all-to-all.
+// While the surface moves little the same triangles go to the same ranks every step: the sender
+// then reuses its vertex lookup, and the receiver, finding the same triangle ids in the same order,
+// reuses its merge of the incoming vertices and only copies the new positions and velocities.
 #pragma once
 
 #include <petscsys.h>
@@ -50,6 +53,16 @@ class SurfaceExchange {
   std::vector<double> regions_;  // 6 per rank: lo, hi coordinates of its region plus reach
   std::vector<PetscInt> local_gid_;
   std::vector<PetscMPIInt> local_source_;
+  // Sender side: the SourceSurface connectivity of the last Route and its vertex indices.
+  std::vector<std::array<PetscInt, 3>> sent_tri_, sent_idx_;
+  std::vector<PetscInt> sent_vertex_;
+  // Receiver side: ids and bodies of the last received triangles (in arrival order), the counts per
+  // rank, where each local vertex's x lies in the receive buffer, and the resulting connectivity.
+  std::vector<double> recv_keys_;
+  std::vector<int> recv_counts_;
+  std::vector<size_t> vertex_offset_;
+  std::vector<std::array<PetscInt, 3>> local_tri_;
+  std::vector<PetscInt> local_body_;
   PetscInt received_ = 0;
 };
 

@@ -274,9 +274,7 @@ PetscErrorCode SurfaceLattice::Place(const TriangleSurface &s, bool whole_bodies
   PetscFunctionReturn(0);
 }
 
-void SurfaceLattice::Bin() {
-  // Bin r holds every triangle whose bounding box meets [x_r - 1, x_r + 1]^3 (closed), x_r the
-  // position of node r: the reach of every link from r, so one bin serves all of a node's links.
+void SurfaceLattice::Geometry() {
   for (Placed &pl : placed_) {
     for (int a = 0; a < 3; ++a) {
       pl.lo[a] = std::min({pl.p[0][a], pl.p[1][a], pl.p[2][a]});
@@ -287,17 +285,44 @@ void SurfaceLattice::Bin() {
     pl.n = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
     pl.d = pl.n[0] * pl.p[0][0] + pl.n[1] * pl.p[0][1] + pl.n[2] * pl.p[0][2];
   }
+}
+
+bool SurfaceLattice::LayoutHolds() const {
+  if (placed_.size() != layout_tri_.size()) return false;
+  for (size_t t = 0; t < placed_.size(); ++t) {
+    const Placed &pl = placed_[t];
+    if (pl.tri != layout_tri_[t] || pl.shift != layout_shift_[t]) return false;
+    for (int k = 0; k < 3; ++k)
+      for (int a = 0; a < 3; ++a)
+        if (std::fabs(pl.p[k][a] - layout_[t].p[k][a]) > kSlack) return false;
+  }
+  return true;
+}
+
+void SurfaceLattice::Layout() {
+  ++layout_builds_;
+  layout_ = placed_;
+  layout_tri_.resize(placed_.size());
+  layout_shift_.resize(placed_.size());
+  for (size_t t = 0; t < placed_.size(); ++t) {
+    layout_tri_[t] = placed_[t].tri;
+    layout_shift_[t] = placed_[t].shift;
+  }
+  // Bin r holds every triangle whose grown box [lo - kSlack, hi + kSlack] meets [x_r - 1, x_r + 1]^3
+  // (closed), x_r the position of node r: the reach of every link from r, so one bin serves all of a
+  // node's links for as long as the layout holds.
   for (PetscInt r : bin_touched_) bin_count_[r] = 0;
   bin_touched_.clear();
-  auto range = [&](const Placed &pl, PetscInt lo[3], PetscInt hi[3]) {
+  auto range = [&](size_t t, PetscInt lo[3], PetscInt hi[3]) {
     for (int a = 0; a < 3; ++a) {
-      lo[a] = std::max<PetscInt>(0, static_cast<PetscInt>(std::ceil(pl.lo[a] - origin_[a] - 1.5 - 1e-9)));
-      hi[a] = std::min<PetscInt>(dim_[a] - 1, static_cast<PetscInt>(std::floor(pl.hi[a] - origin_[a] + 0.5 + 1e-9)));
+      const double glo = layout_[t].lo[a] - kSlack, ghi = layout_[t].hi[a] + kSlack;
+      lo[a] = std::max<PetscInt>(0, static_cast<PetscInt>(std::ceil(glo - origin_[a] - 1.5 - 1e-9)));
+      hi[a] = std::min<PetscInt>(dim_[a] - 1, static_cast<PetscInt>(std::floor(ghi - origin_[a] + 0.5 + 1e-9)));
     }
   };
   PetscInt lo[3], hi[3];
-  for (const Placed &pl : placed_) {
-    range(pl, lo, hi);
+  for (size_t t = 0; t < placed_.size(); ++t) {
+    range(t, lo, hi);
     for (PetscInt z = lo[2]; z <= hi[2]; ++z)
       for (PetscInt y = lo[1]; y <= hi[1]; ++y)
         for (PetscInt x = lo[0]; x <= hi[0]; ++x) {
@@ -313,7 +338,7 @@ void SurfaceLattice::Bin() {
   }
   bin_items_.resize(total);
   for (size_t t = 0; t < placed_.size(); ++t) {
-    range(placed_[t], lo, hi);
+    range(t, lo, hi);
     for (PetscInt z = lo[2]; z <= hi[2]; ++z)
       for (PetscInt y = lo[1]; y <= hi[1]; ++y)
         for (PetscInt x = lo[0]; x <= hi[0]; ++x) {
@@ -324,14 +349,15 @@ void SurfaceLattice::Bin() {
   stamp_.assign(placed_.size(), 0);
   stamp_value_ = 0;
 
-  // Near flags: bit 0 within 0.6 of a triangle's box (the surface, having moved at most 0.5, may have
-  // swept the node); bit 1 within 1.05 (a link from the node may reach the triangle).
+  // Near flags, for the grown boxes: bit 0 within 0.6 of a triangle's box (the surface, having moved
+  // at most 0.5, may have swept the node); bit 1 within 1.05 (a link from the node may reach the
+  // triangle). near_list_ is sorted, so links and flipped nodes come in region order.
   for (PetscInt r : near_list_) near_[r] = 0;
   near_list_.clear();
-  for (const Placed &pl : placed_) {
+  for (size_t t = 0; t < placed_.size(); ++t) {
     double in_lo[3], in_hi[3];
     for (int a = 0; a < 3; ++a) {
-      const double mn = pl.lo[a] - origin_[a] - 0.5, mx = pl.hi[a] - origin_[a] - 0.5;
+      const double mn = layout_[t].lo[a] - kSlack - origin_[a] - 0.5, mx = layout_[t].hi[a] + kSlack - origin_[a] - 0.5;
       lo[a] = std::max<PetscInt>(0, static_cast<PetscInt>(std::ceil(mn - 1.05)));
       hi[a] = std::min<PetscInt>(dim_[a] - 1, static_cast<PetscInt>(std::floor(mx + 1.05)));
       in_lo[a] = mn - 0.6;
@@ -347,6 +373,8 @@ void SurfaceLattice::Bin() {
           near_[r] |= band ? 3u : 2u;
         }
   }
+  std::sort(near_list_.begin(), near_list_.end());
+  cand_begin_.clear();
 }
 
 void SurfaceLattice::Gather(const PetscInt *nodes, int count, const Vec3 &lo, const Vec3 &hi,
@@ -414,11 +442,13 @@ PetscErrorCode SurfaceLattice::Build(const TriangleSurface &s) {
   PetscCall(Place(s, true));
   PetscCall(ClassifyByColumns());
   PetscCall(Place(s, false));
-  Bin();
+  Geometry();
+  Layout();
   covered_.clear();
   uncovered_.clear();
   reclassified_ = 0;
-  PetscCall(FindLinks());
+  PetscCall(CollectLinks());
+  PetscCall(EvaluateLinks());
   built_ = true;
   PetscFunctionReturn(0);
 }
@@ -546,83 +576,100 @@ PetscErrorCode SurfaceLattice::ReclassifyNear() {
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode SurfaceLattice::FindLinks() {
+PetscErrorCode SurfaceLattice::CollectLinks() {
   PetscFunctionBeginUser;
+  ++link_collections_;
   links_.clear();
-  std::vector<PetscInt> tris;
-  PetscInt cells[kQ];
-  int dirs[kQ];
+  link_node_.clear();
+  cand_begin_.assign(1, 0);
+  cand_items_.clear();
   for (PetscInt r : near_list_) {
     if (!(near_[r] & 2u) || state_[r] != kFluid) continue;
     const PetscInt rx = r % dim_[0], ry = (r / dim_[0]) % dim_[1], rz = r / (dim_[0] * dim_[1]);
     if (!Owned(rx, ry, rz)) continue;
-    // The node's links into a body (cells[1 + l]: the solid end of link l).
-    int nlinks = 0;
-    cells[0] = r;
-    Vec3 lo{0, 0, 0}, hi{0, 0, 0};
+    const Index3 g = Global(rx, ry, rz);
+    const Vec3 o = Position(rx, ry, rz);
     for (int i = 1; i < kQ; ++i) {
       const PetscInt nx = rx + kVelocity[i][0], ny = ry + kVelocity[i][1], nz = rz + kVelocity[i][2];
       const PetscInt gn[3] = {origin_[0] + nx, origin_[1] + ny, origin_[2] + nz};
       bool outside = false;
       for (int a = 0; a < 3; ++a) outside |= !box_.periodic[a] && (gn[a] < 0 || gn[a] >= box_.n[a]);
       if (outside) continue;  // a domain wall, not a body
-      const PetscInt rn = Linear(nx, ny, nz);
-      if (state_[rn] == kFluid) continue;
-      dirs[nlinks++] = i;
-      cells[nlinks] = rn;
-      for (int a = 0; a < 3; ++a) {
-        lo[a] = std::min<double>(lo[a], kVelocity[i][a]);
-        hi[a] = std::max<double>(hi[a], kVelocity[i][a]);
-      }
-    }
-    if (!nlinks) continue;
-    const Index3 g = Global(rx, ry, rz);
-    const Vec3 o = Position(rx, ry, rz);
-    for (int a = 0; a < 3; ++a) {
-      lo[a] += o[a];
-      hi[a] += o[a];
-    }
-    Gather(cells, 1, lo, hi, &tris);
-    for (int l = 0; l < nlinks; ++l) {
-      const int i = dirs[l];
-      const int32_t b = state_[cells[l + 1]];
+      const int32_t b = state_[Linear(nx, ny, nz)];
+      if (b == kFluid) continue;
       PetscCheck(b != kUnknown, PETSC_COMM_SELF, PETSC_ERR_PLIB,
                  "node (%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT
                  ") next to owned fluid could not be classified: increase the SurfaceLattice halo",
                  g[0], g[1], g[2]);
+      links_.push_back({g, i, PETSC_MAX_REAL, -1, {0, 0, 0}, {0, 0, 0}, b});
+      link_node_.push_back(r);
+      // Candidates: the triangles of body b in the node's bin that a crossing can still reach while
+      // the layout holds, in bin order (increasing placed index), as a full search sees them. A
+      // crossing X = sum w_k p_k (w_k >= 0) lies within kSlack (max norm) of the layout triangle's
+      // point sum w_k p0_k, so within kSlack |n0|_1 of its plane n0.x = d0, and inside its box grown
+      // by kSlack.
       Vec3 llo = o, lhi = o;
       for (int a = 0; a < 3; ++a) (kVelocity[i][a] > 0 ? lhi : llo)[a] += kVelocity[i][a];
-      CutLink best{g, i, PETSC_MAX_REAL, -1, {0, 0, 0}, {0, 0, 0}, b};
-      for (PetscInt t : tris) {
-        const Placed &pl = placed_[t];
-        if (pl.body != b || pl.hi[0] < llo[0] || pl.lo[0] > lhi[0] || pl.hi[1] < llo[1] || pl.lo[1] > lhi[1] ||
-            pl.hi[2] < llo[2] || pl.lo[2] > lhi[2])
+      for (PetscInt k = bin_begin_[r], e = k + bin_count_[r]; k < e; ++k) {
+        const PetscInt t = bin_items_[k];
+        const Placed &l0 = layout_[t];
+        if (l0.body != b) continue;
+        if (l0.hi[0] + kSlack < llo[0] || l0.lo[0] - kSlack > lhi[0] || l0.hi[1] + kSlack < llo[1] ||
+            l0.lo[1] - kSlack > lhi[1] || l0.hi[2] + kSlack < llo[2] || l0.lo[2] - kSlack > lhi[2])
           continue;
-        // Both ends clearly on one side of the triangle's plane: no crossing. Only a quick reject;
-        // the margin leaves every near-plane case to the watertight test.
-        const double so = pl.n[0] * o[0] + pl.n[1] * o[1] + pl.n[2] * o[2] - pl.d;
-        const double se = so + pl.n[0] * kVelocity[i][0] + pl.n[1] * kVelocity[i][1] + pl.n[2] * kVelocity[i][2];
-        const double margin = 1e-9 * (std::fabs(pl.n[0]) + std::fabs(pl.n[1]) + std::fabs(pl.n[2])) *
-                              (1.0 + std::fabs(o[0]) + std::fabs(o[1]) + std::fabs(o[2]));
-        if ((so > margin && se > margin) || (so < -margin && se < -margin)) continue;
-        double tc;
-        Vec3 w;
-        if (!CrossLine(o, kVelocity[i], pl.p, &tc, &w)) continue;
-        if (tc < -kEndTolerance || tc > 1 + kEndTolerance || tc >= best.q) continue;
-        best.q = tc;
-        best.tri = pl.tri;
-        best.w = w;
-        const Vec3 x = Combine(pl.p, w);
-        for (int a = 0; a < 3; ++a) best.point[a] = x[a] - pl.shift[a];
+        const double n1 = std::fabs(l0.n[0]) + std::fabs(l0.n[1]) + std::fabs(l0.n[2]);
+        const double so = l0.n[0] * o[0] + l0.n[1] * o[1] + l0.n[2] * o[2] - l0.d;
+        const double se = so + l0.n[0] * kVelocity[i][0] + l0.n[1] * kVelocity[i][1] + l0.n[2] * kVelocity[i][2];
+        // Beyond kSlack |n0|_1, a margin for rounding and for crossings kEndTolerance past the ends.
+        const double reach = n1 * (kSlack + 1e-6 * (1.0 + std::fabs(o[0]) + std::fabs(o[1]) + std::fabs(o[2])));
+        if ((so > reach && se > reach) || (so < -reach && se < -reach)) continue;
+        cand_items_.push_back(t);
       }
-      PetscCheck(best.tri >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
-                 "link from fluid node (%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT
-                 ") along direction %d into body %d crosses none of its triangles: the body's surface is not "
-                 "closed (check the mesh's boundary facets)",
-                 g[0], g[1], g[2], i, (int)b);
-      best.q = std::min(1.0, std::max(kMinQ, best.q));
-      links_.push_back(best);
+      cand_begin_.push_back(static_cast<PetscInt>(cand_items_.size()));
     }
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SurfaceLattice::EvaluateLinks() {
+  PetscFunctionBeginUser;
+  for (size_t l = 0; l < links_.size(); ++l) {
+    CutLink &best = links_[l];
+    const int i = best.dir;
+    const PetscInt r = link_node_[l];
+    const Vec3 o = Position(r % dim_[0], (r / dim_[0]) % dim_[1], r / (dim_[0] * dim_[1]));
+    Vec3 llo = o, lhi = o;
+    for (int a = 0; a < 3; ++a) (kVelocity[i][a] > 0 ? lhi : llo)[a] += kVelocity[i][a];
+    best.q = PETSC_MAX_REAL;
+    best.tri = -1;
+    for (PetscInt k = cand_begin_[l]; k < cand_begin_[l + 1]; ++k) {
+      const Placed &pl = placed_[cand_items_[k]];
+      if (pl.hi[0] < llo[0] || pl.lo[0] > lhi[0] || pl.hi[1] < llo[1] || pl.lo[1] > lhi[1] || pl.hi[2] < llo[2] ||
+          pl.lo[2] > lhi[2])
+        continue;
+      // Both ends clearly on one side of the triangle's plane: no crossing. Only a quick reject;
+      // the margin leaves every near-plane case to the watertight test.
+      const double so = pl.n[0] * o[0] + pl.n[1] * o[1] + pl.n[2] * o[2] - pl.d;
+      const double se = so + pl.n[0] * kVelocity[i][0] + pl.n[1] * kVelocity[i][1] + pl.n[2] * kVelocity[i][2];
+      const double margin = 1e-9 * (std::fabs(pl.n[0]) + std::fabs(pl.n[1]) + std::fabs(pl.n[2])) *
+                            (1.0 + std::fabs(o[0]) + std::fabs(o[1]) + std::fabs(o[2]));
+      if ((so > margin && se > margin) || (so < -margin && se < -margin)) continue;
+      double tc;
+      Vec3 w;
+      if (!CrossLine(o, kVelocity[i], pl.p, &tc, &w)) continue;
+      if (tc < -kEndTolerance || tc > 1 + kEndTolerance || tc >= best.q) continue;
+      best.q = tc;
+      best.tri = pl.tri;
+      best.w = w;
+      const Vec3 x = Combine(pl.p, w);
+      for (int a = 0; a < 3; ++a) best.point[a] = x[a] - pl.shift[a];
+    }
+    PetscCheck(best.tri >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
+               "link from fluid node (%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT
+               ") along direction %d into body %d crosses none of its triangles: the body's surface is not "
+               "closed (check the mesh's boundary facets)",
+               best.node[0], best.node[1], best.node[2], i, (int)best.body);
+    best.q = std::min(1.0, std::max(kMinQ, best.q));
   }
   PetscFunctionReturn(0);
 }
@@ -686,13 +733,23 @@ PetscErrorCode SurfaceLattice::Update(const TriangleSurface &s) {
   PetscFunctionBeginUser;
   PetscCheck(built_, PETSC_COMM_SELF, PETSC_ERR_ORDER, "SurfaceLattice::Update called before Build");
   PetscCall(Place(s, false));
-  Bin();
+  Geometry();
+  const bool relaid = !LayoutHolds();
+  if (relaid) Layout();
   std::vector<int32_t> old_state;
   for (PetscInt r : near_list_)
     if (near_[r] & 1u) old_state.push_back(state_[r]);
   PetscCall(ReclassifyNear());
   PetscCall(FindFlipped(old_state));
-  PetscCall(FindLinks());
+  // The link set depends only on the node states and the near flags: it is kept unless either changed.
+  bool changed = relaid || cand_begin_.size() != links_.size() + 1;
+  size_t i = 0;
+  for (PetscInt r : near_list_) {
+    if (changed) break;
+    if (near_[r] & 1u) changed = old_state[i++] != state_[r];
+  }
+  if (changed) PetscCall(CollectLinks());
+  PetscCall(EvaluateLinks());
   PetscFunctionReturn(0);
 }
 

@@ -18,6 +18,13 @@
 // nodes within reach of the moved triangles (their bounding boxes plus 0.75): those nodes get their
 // state from a nearby node the surface cannot have reached (old state) and the parity of crossings
 // between the two. The rest of the lattice is not visited.
+// Reuse while the surface moves little: the voxel bins, the near flags and each link's candidate
+// triangles are built for the triangles' boxes grown by kSlack, and a candidate is dropped only when
+// its plane is more than kSlack |n|_1 from both ends of the link, so they stay supersets of what the
+// current triangles need until some vertex has moved more than kSlack (along any axis) from where it
+// was at layout time (or the placed triangles change); only then are they rebuilt. The link set is re-collected only when a node state changed; otherwise
+// each link's q and weights are re-evaluated over its few candidates, with the same filters in the
+// same triangle order as a full search, so the result is the same as a fresh Build, bit for bit.
 #pragma once
 
 #include <petscsys.h>
@@ -93,6 +100,11 @@ class SurfaceLattice {
   PetscInt OwnedSolidCount() const;
   // Nodes re-classified in the last Update (a measure of the local work).
   PetscInt LastReclassified() const { return reclassified_; }
+  // Bin/flag layouts built and link sets collected since Setup (a measure of the reuse).
+  PetscInt LayoutBuilds() const { return layout_builds_; }
+  PetscInt LinkCollections() const { return link_collections_; }
+  // How far (lattice spacings) a triangle's bounding box may move before the layout is rebuilt.
+  static constexpr double kSlack = 0.25;
   const LatticeBox &Box() const { return box_; }
 
  private:
@@ -107,10 +119,19 @@ class SurfaceLattice {
   static constexpr int32_t kFluid = -1, kUnknown = -2;
 
   PetscErrorCode Place(const TriangleSurface &s, bool whole_bodies);
-  void Bin();
+  // Bounding box, normal and plane offset of every placed triangle at its current position.
+  void Geometry();
+  // Whether the layout still covers the placed triangles: the same (triangle, image) sequence, each
+  // vertex within kSlack (max norm) of its position at layout time.
+  bool LayoutHolds() const;
+  // Bins and near flags for the current boxes grown by kSlack; near_list_ sorted.
+  void Layout();
   PetscErrorCode ClassifyByColumns();
   PetscErrorCode ReclassifyNear();
-  PetscErrorCode FindLinks();
+  // Link set from the node states, with each link's candidate triangles (layout boxes).
+  PetscErrorCode CollectLinks();
+  // q, triangle and weights of every collected link at the current triangle positions.
+  PetscErrorCode EvaluateLinks();
   PetscErrorCode FindFlipped(const std::vector<int32_t> &old_state);
   bool ClosestOnBody(PetscInt r, PetscInt body, FlippedNode *out) const;
 
@@ -141,9 +162,16 @@ class SurfaceLattice {
   std::vector<PetscInt> bin_begin_, bin_count_, bin_items_, bin_touched_;
   mutable std::vector<PetscInt> stamp_;
   mutable PetscInt stamp_value_ = 0;
+  // Per placed triangle at layout time: identity, vertices, box, normal and plane offset.
+  std::vector<PetscInt> layout_tri_;
+  std::vector<Vec3> layout_shift_;
+  std::vector<Placed> layout_;
   std::vector<CutLink> links_;
+  std::vector<PetscInt> link_node_;  // region index of each link's fluid node
+  // Candidate placed triangles of link l: cand_items_[cand_begin_[l] .. cand_begin_[l + 1]).
+  std::vector<PetscInt> cand_begin_, cand_items_;
   std::vector<FlippedNode> covered_, uncovered_;
-  PetscInt reclassified_ = 0;
+  PetscInt reclassified_ = 0, layout_builds_ = 0, link_collections_ = 0;
   bool built_ = false;
 };
 

@@ -320,4 +320,72 @@ TEST(CouplingSurfaceLattice, MovingSphereUpdatesLocallyAndFlipsExactlyTheSweptNo
   EXPECT_NEAR(uncovered / area, 1.0, 0.15);
 }
 
+TEST(CouplingSurfaceLattice, IncrementalUpdateEqualsAFreshBuildOnAMovingDeformingSurface) {
+  // The reuse in Update (bins, flags and link candidates kept while boxes stay within their slack,
+  // link sets kept while no node flips) must not change anything: over a surface that first breathes
+  // by 1e-4 (no node flips: links re-evaluated in place), then drifts and bends by up to 0.06 per
+  // step (flips, layouts outgrown), every Update gives the states, the links (in order, to the bit)
+  // and the flipped nodes of a fresh Build at the same position, on the whole box and on a rank's
+  // half of it.
+  const PetscInt n = 24;
+  LatticeBox half = WholeBox(n, true);
+  half.lo = {0, 0, 12};
+  for (const LatticeBox &box : {WholeBox(n, true), half}) {
+    TriangleSurface s;
+    lbfe::coupling::AppendIcosphere({11.3, 11.9, 12.2}, 5.1, 3, 0, &s);
+    const std::vector<Vec3> x0 = s.x;
+    SurfaceLattice moving;
+    ASSERT_EQ(moving.Setup(box), 0);
+    ASSERT_EQ(moving.Build(s), 0);
+    const int steps = 40;
+    for (int step = 1; step <= steps; ++step) {
+      const double breathe = step <= 10 ? 1e-4 * std::sin(0.7 * step) : 0.0;
+      const double drift = step <= 10 ? 0.0 : 0.05 * (step - 10), bend = step <= 10 ? 0.0 : 0.01 * (step - 10);
+      for (size_t j = 0; j < s.x.size(); ++j) {
+        const Vec3 r{x0[j][0] - 11.3, x0[j][1] - 11.9, x0[j][2] - 12.2};
+        for (int a = 0; a < 3; ++a) s.x[j][a] = x0[j][a] + breathe * r[a];
+        s.x[j][0] += drift + bend * std::sin(0.5 * r[2]);
+        s.x[j][1] += 0.3 * bend * r[0] / 5.1;
+      }
+      std::vector<PetscInt> before(n * n * n);
+      for (PetscInt k = 0; k < n; ++k)
+        for (PetscInt j = 0; j < n; ++j)
+          for (PetscInt i = 0; i < n; ++i) before[(k * n + j) * n + i] = moving.BodyAt({i, j, k});
+      ASSERT_EQ(moving.Update(s), 0) << "step " << step;
+      SurfaceLattice fresh;
+      ASSERT_EQ(fresh.Setup(box), 0);
+      ASSERT_EQ(fresh.Build(s), 0);
+      int differ = 0;
+      std::set<std::array<PetscInt, 3>> expect_cov, expect_unc, got_cov, got_unc;
+      for (PetscInt k = box.lo[2]; k < box.hi[2]; ++k)
+        for (PetscInt j = 0; j < n; ++j)
+          for (PetscInt i = 0; i < n; ++i) {
+            const PetscInt now = fresh.BodyAt({i, j, k}), was = before[(k * n + j) * n + i];
+            differ += moving.BodyAt({i, j, k}) != now;
+            if (was < 0 && now >= 0) expect_cov.insert({i, j, k});
+            if (was >= 0 && now < 0) expect_unc.insert({i, j, k});
+          }
+      EXPECT_EQ(differ, 0) << "step " << step;
+      for (const auto &f : moving.Covered()) got_cov.insert(f.node);
+      for (const auto &f : moving.Uncovered()) got_unc.insert(f.node);
+      EXPECT_EQ(got_cov, expect_cov) << "step " << step;
+      EXPECT_EQ(got_unc, expect_unc) << "step " << step;
+      const auto &a = moving.Links(), &b = fresh.Links();
+      ASSERT_EQ(a.size(), b.size()) << "step " << step;
+      int mismatched = 0;
+      for (size_t l = 0; l < a.size(); ++l)
+        mismatched += a[l].node != b[l].node || a[l].dir != b[l].dir || a[l].q != b[l].q || a[l].tri != b[l].tri ||
+                      a[l].w != b[l].w || a[l].point != b[l].point || a[l].body != b[l].body;
+      EXPECT_EQ(mismatched, 0) << "step " << step;
+    }
+    // Both paths ran: links re-evaluated in place on most breathing steps, layouts and link sets
+    // rebuilt once the drift outgrew the slack and nodes flipped.
+    EXPECT_LT(moving.LinkCollections(), 1 + steps - 5);
+    EXPECT_GT(moving.LinkCollections(), 10);
+    EXPECT_GT(moving.LayoutBuilds(), 3);
+    EXPECT_LT(moving.LayoutBuilds(), 1 + steps);
+  }
+}
+
+
 }  // namespace
