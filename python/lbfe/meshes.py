@@ -17,9 +17,19 @@ Kinds
 
 Element size: ``--elements-across N`` gives h = d / N (sphere: D / N, cube: A / N; 10-12 across a
 fibre diameter is the rule for linear tets in bending), or ``--lfea L --dx DX`` gives h = L DX (the
-FE/lattice size ratio, l_fea = 2 in the coupled method). gmsh holds h on the surface; its Delaunay
-interior comes out coarser (mean tet edge 1.18-1.30 h, meshes/README.md). Units are those of the
-numbers given: metres for physical runs, lattice units with ``--dx 1``; the file carries no unit.
+FE/lattice size ratio, l_fea = 2 in the coupled method). "N elements across" means: the target edge
+length on the fibre's cross-section (and on every surface) is d / N.
+
+Fibre volume mesh (fibre, cantilever, stack: ``--mesher``):
+``delaunay`` (default) gmsh's Delaunay volume: h holds on the surface, its interior comes out
+                coarser (mean tet edge 1.18-1.30 h, meshes/README.md).
+``swept``       the end-a section meshed in triangles of size h, extruded in round(L / (r h)) layers
+                (``--layer-ratio r``, default 0.5), each prism split into 3 tets: the section size h
+                holds through the whole volume. The cantilever scene uses it (layers h/2): the tip
+                deflection of a clamped L/d = 10 beam is 2.0 % below Timoshenko at 12 across, against
+                2.9 % on the Delaunay mesh (meshes/README.md).
+Units are those of the numbers given: metres for physical runs, lattice units with ``--dx 1``; the
+file carries no unit.
 
 Physical group contract (tests/python/test_meshes.py checks it; the FEM and coupling code find
 bodies and faces by these tags). Every tet is in exactly one 3-D group and every boundary triangle
@@ -60,6 +70,7 @@ CLAMP_TAG = 101
 TIP_TAG = 102
 CUBE_FACE_TAGS = {"face_x0": 21, "face_x1": 22, "face_y0": 23, "face_y1": 24, "face_z0": 25, "face_z1": 26}
 KINDS = ("fibre", "cantilever", "stack", "sphere", "cube")
+MESHERS = ("swept", "delaunay")
 
 
 class MeshError(ValueError):
@@ -81,6 +92,8 @@ class MeshSpec:
     fibres: list[Fibre] = field(default_factory=list)
     spheres: list[tuple[tuple[float, float, float], float]] = field(default_factory=list)  # centre, diameter
     cube_side: float = 0.0
+    mesher: str = "delaunay"            # fibres: "delaunay" or "swept" (extruded section)
+    layer_ratio: float = 0.5            # swept: layer thickness / h
 
 
 def element_size(reference: float, elements_across: float | None, lfea: float | None, dx: float | None) -> float:
@@ -168,13 +181,43 @@ def _group(dim: int, tags: list[int], tag: int, name: str) -> None:
     gmsh.model.setPhysicalName(dim, tag, name)
 
 
+def _rotation_to(axis) -> tuple[tuple[float, float, float], float] | None:
+    """Axis and angle of the rotation taking +z onto `axis` (None: already +z)."""
+    ax, ay, az = axis
+    if az > 1 - 1e-14:
+        return None
+    if az < -1 + 1e-14:
+        return (1.0, 0.0, 0.0), math.pi
+    return (-ay, ax, 0.0), math.acos(max(-1.0, min(1.0, az)))
+
+
+def _fibre_volume(f: Fibre, size: float, mesher: str, layer_ratio: float) -> list[tuple[int, int]]:
+    """The fibre's volume and surfaces; with mesher "swept" its end-a disk is meshed in triangles of
+    size h and extruded in round(L / (r h)) layers of equal thickness (r = layer_ratio), each prism
+    split into 3 tets (gmsh's consistent split of extruded prisms), so the interior has the section
+    size h everywhere (no coarser Delaunay core)."""
+    import gmsh
+    occ = gmsh.model.occ
+    L = f.length
+    if mesher == "delaunay":
+        return [(3, occ.addCylinder(*f.start, *(a * L for a in f.axis), 0.5 * f.diameter))]
+    disk = occ.addDisk(0, 0, 0, 0.5 * f.diameter, 0.5 * f.diameter)
+    rot = _rotation_to(f.axis)
+    if rot is not None:
+        occ.rotate([(2, disk)], 0, 0, 0, *rot[0], rot[1])
+    occ.translate([(2, disk)], *f.start)
+    layers = max(1, int(round(L / (layer_ratio * size))))
+    return occ.extrude([(2, disk)], *(a * L for a in f.axis), numElements=[layers], heights=[1.0],
+                       recombine=False)
+
+
 def _build_fibres(spec: MeshSpec) -> None:
     import gmsh
     occ = gmsh.model.occ
     volumes = []
     for f in spec.fibres:
-        L = f.length
-        volumes.append(occ.addCylinder(*f.start, *(a * L for a in f.axis), 0.5 * f.diameter))
+        made = _fibre_volume(f, spec.size, spec.mesher, spec.layer_ratio)
+        volumes.append(next(t for d, t in made if d == 3))
     occ.synchronize()
     for k, (v, f) in enumerate(zip(volumes, spec.fibres)):
         lateral, end_a, end_b = [], [], []
@@ -248,7 +291,7 @@ def scaled(spec: MeshSpec, factor: float) -> MeshSpec:
     return MeshSpec(spec.kind, f(spec.size),
                     [Fibre(tuple(map(f, fb.start)), fb.axis, f(fb.diameter), f(fb.length)) for fb in spec.fibres],
                     [(tuple(map(f, centre)), f(d)) for centre, d in spec.spheres],
-                    f(spec.cube_side))
+                    f(spec.cube_side), spec.mesher, spec.layer_ratio)
 
 
 def write_mesh(spec: MeshSpec, path: str, msh_format: str = "4.1") -> dict:
@@ -294,15 +337,24 @@ def write_mesh(spec: MeshSpec, path: str, msh_format: str = "4.1") -> dict:
         gmsh.finalize()
 
 
+def _layer_ratio(args: argparse.Namespace) -> float:
+    r = args.layer_ratio
+    if not (math.isfinite(r) and 0 < r <= 4):
+        raise MeshError(f"--layer-ratio {r} must be in (0, 4] (swept layer thickness over h)")
+    return r
+
+
 def spec_from_args(args: argparse.Namespace) -> MeshSpec:
     kind = args.kind
     if kind in ("fibre", "cantilever"):
         f = fibre_spec(args.d, args.length, args.start, args.axis)
-        return MeshSpec(kind, element_size(f.diameter, args.elements_across, args.lfea, args.dx), fibres=[f])
+        return MeshSpec(kind, element_size(f.diameter, args.elements_across, args.lfea, args.dx), fibres=[f],
+                        mesher=args.mesher, layer_ratio=_layer_ratio(args))
     if kind == "stack":
         fibres = stack_fibres(args.d, args.s, args.layers, args.arrangement, args.fibres_per_layer, args.length,
                               args.z0)
-        return MeshSpec(kind, element_size(args.d, args.elements_across, args.lfea, args.dx), fibres=fibres)
+        return MeshSpec(kind, element_size(args.d, args.elements_across, args.lfea, args.dx), fibres=fibres,
+                        mesher=args.mesher, layer_ratio=_layer_ratio(args))
     if kind == "sphere":
         _positive("--diameter", args.diameter)
         return MeshSpec(kind, element_size(args.diameter, args.elements_across, args.lfea, args.dx),
@@ -316,6 +368,14 @@ def parser() -> argparse.ArgumentParser:
                                 description="gmsh tet meshes for lbfe (see the "
                                 "module docstring for the physical-group contract)")
     sub = p.add_subparsers(dest="kind", required=True)
+
+    def fibre_mesher(sp, default):
+        sp.add_argument("--mesher", choices=MESHERS, default=default,
+                        help="swept: section triangles of size h extruded in layers of h; "
+                        f"delaunay: gmsh's unstructured volume mesh (default {default})")
+        sp.add_argument("--layer-ratio", type=float, default=0.5,
+                        help="swept: axial layer thickness over h (default 0.5: P1 tets lock less "
+                        "in bending with thinner layers)")
 
     def common(sp):
         sp.add_argument("-o", "--output", required=True, help="output .msh file")
@@ -332,6 +392,7 @@ def parser() -> argparse.ArgumentParser:
         sp.add_argument("--length", type=float, default=length, required=length is None, help="length")
         sp.add_argument("--start", type=float, nargs=3, default=(0.0, 0.0, 0.0), help="centre of end a")
         sp.add_argument("--axis", type=float, nargs=3, default=(1.0, 0.0, 0.0), help="direction end a -> end b")
+        fibre_mesher(sp, "delaunay")
     sp = sub.add_parser("stack", allow_abbrev=False, help="orthogonal stack of finite fibres (lbfe.geometry positions)")
     common(sp)
     sp.add_argument("--d", type=float, required=True, help="fibre diameter")
@@ -341,6 +402,7 @@ def parser() -> argparse.ArgumentParser:
     sp.add_argument("--fibres-per-layer", type=int, default=2)
     sp.add_argument("--length", type=float, help="fibre length (default fibres-per-layer * s)")
     sp.add_argument("--z0", type=float, default=0.0, help="bottom of the stack (layer l at z0 + (l + 1/2) d)")
+    fibre_mesher(sp, "delaunay")
     sp = sub.add_parser("sphere", allow_abbrev=False, help="a sphere")
     common(sp)
     sp.add_argument("--diameter", type=float, required=True)

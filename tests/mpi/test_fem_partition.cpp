@@ -14,7 +14,7 @@
 namespace {
 
 using lbfe::fem::ElasticSolid;
-const std::string kMesh = std::string(LBFE_SOURCE_DIR) + "/meshes/cantilever_n8.msh";
+const std::string kMesh = std::string(LBFE_SOURCE_DIR) + "/meshes/cantilever_n4.msh";
 const std::vector<lbfe::fem::PhysicalGroup> kGroups = {{3, 1, "body_0"}, {2, 101, "clamp"}, {2, 102, "tip"}};
 
 void Build(MPI_Comm comm, lbfe::fem::Partitioner part, ElasticSolid *solid) {
@@ -63,13 +63,21 @@ double Mismatch(const ElasticSolid &ser, Vec user, const ElasticSolid &par, Vec 
   return gerr / gscale;
 }
 
+// Cells of the whole mesh, from a 1-rank load of the same file.
+PetscInt SerialCells() {
+  ElasticSolid ser;
+  Build(PETSC_COMM_SELF, lbfe::fem::Partitioner::Metis, &ser);
+  return ser.NumLocalCells();
+}
+
 TEST(FemPartition, MetisSplitsTheMeshTheSameWayEveryTime) {
+  const PetscInt cells = SerialCells();
   PetscInt first = -1;
   for (int run = 0; run < 2; ++run) {
     ElasticSolid solid;
     Build(PETSC_COMM_WORLD, lbfe::fem::Partitioner::Metis, &solid);
     const PetscInt n = solid.NumLocalCells();
-    EXPECT_GT(n, 19373 / 4) << "each rank holds a fair share of the 19373 cells";
+    EXPECT_GT(n, cells / 4) << "each rank holds a fair share of the " << cells << " cells";
     if (run == 0) first = n;
     else EXPECT_EQ(n, first);
   }
@@ -81,7 +89,7 @@ TEST(FemPartition, PtScotchAlsoDistributes) {
   PetscInt total = 0, n = solid.NumLocalCells();
   EXPECT_GT(n, 0);
   MPI_Allreduce(&n, &total, 1, MPIU_INT, MPI_SUM, PETSC_COMM_WORLD);
-  EXPECT_EQ(total, 19373);
+  EXPECT_EQ(total, SerialCells());
 }
 
 TEST(FemPartition, OneAndTwoRanksGiveTheSameDisplacements) {

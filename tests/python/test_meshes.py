@@ -104,6 +104,36 @@ def test_cantilever_groups_volume_and_size(tmp_path):
     check_size(xyz, groups, 0.25)
 
 
+@pytest.mark.parametrize("axis", [(1, 0, 0), (0, 1, 1), (0, 0, -1)])
+def test_swept_fibre_is_extruded_section_in_layers(tmp_path, axis):
+    """--mesher swept: the end-a section (triangles of size h) repeated on round(L / (r h)) planes, so the
+    interior has the section size, not gmsh's coarser Delaunay core."""
+    out = tmp_path / "s.msh"
+    h, length, ratio = 0.25, 3.0, 0.5
+    r = run_meshes("cantilever", "--d", 1, "--length", length, "--start", 1, 2, 3, "--axis", *axis,
+                   "--elements-across", 4, "--mesher", "swept", "--layer-ratio", ratio, "-o", out)
+    assert r.returncode == 0, r.stderr
+    names, xyz, groups = check_contract(out)
+    assert names == {(3, 1): "body_0", (2, 1001): "lateral_0", (2, 101): "clamp", (2, 102): "tip"}
+    e = np.asarray(axis, float) / np.linalg.norm(axis)
+    t = {i: float(np.dot(x - np.array([1.0, 2.0, 3.0]), e)) for i, x in xyz.items()}
+    layers = round(length / (ratio * h))
+    section = {i for _, n in groups[(2, 101)] for i in n}
+    assert all(abs(t[i]) < 1e-9 for i in section)
+    assert all(abs(t[i] - length) < 1e-9 for _, n in groups[(2, 102)] for i in n)
+    planes = {}
+    for i, ti in t.items():
+        k = ti / (length / layers)
+        assert abs(k - round(k)) < 1e-7, f"node {i} at t = {ti} between layers"
+        planes[round(k)] = planes.get(round(k), 0) + 1
+    assert planes == {k: len(section) for k in range(layers + 1)}
+    assert len(groups[(3, 1)]) == 3 * layers * len(groups[(2, 101)]), "each prism split into 3 tets"
+    assert 0.8 * h < mean_edge(xyz, groups[(2, 101)]) < 1.1 * h  # measured 0.85 h at 4 across
+    volume = sum(tet_volume(xyz, n) for _, n in groups[(3, 1)])
+    exact = math.pi / 4 * length
+    assert volume < exact and (exact - volume) / exact < 1.5 * polygon_deficit(4), volume
+
+
 def test_tilted_fibre_in_msh22_with_lfea_size(tmp_path):
     out = tmp_path / "f.msh"
     r = run_meshes("fibre", "--d", 2, "--length", 6, "--start", 1, 2, 3, "--axis", 0, 1, 1,
@@ -197,6 +227,7 @@ def test_mesh_independent_of_unit(tmp_path):
     (["stack", "--d", 2, "--s", 1, "--layers", 2, "--arrangement", "inline", "--elements-across", 4],
      "need s >= d"),
     (["cantilever", "--elements-across", 0], "must be >= 1"),
+    (["cantilever", "--elements-across", 4, "--mesher", "swept", "--layer-ratio", 0], "--layer-ratio 0.0 must be"),
     (["fibre", "--d", 1, "--length", -1, "--elements-across", 4], "--length = -1.0 must be positive"),
     (["fibre", "--d", 1, "--length", 3, "--axis", 0, 0, 0, "--elements-across", 4], "zero length"),
     (["sphere", "--diameter", 1], "element size missing"),

@@ -1,9 +1,10 @@
 // Clamped circular cantilever, L/d = 10, tip load: the P1 tip deflection converges towards
 // Timoshenko's δ = PL³/(3EI) + PL/(κGA) over 4 → 8 → 12 elements across the diameter, from below
 // (linear tetrahedra lock in bending: REFERENCES.md §2).
-// Measured (gmsh meshes of python/lbfe/meshes.py): errors 13.4 %, 5.4 %, 2.9 % (16 across: 1.9 %,
-// checked by validation.fem_cantilever_n16). The tolerance at 12 across is 3.5 %, not the 2 % the
-// issue asked for: 2 % needs ~16 across with P1 tets on these meshes.
+// Swept meshes (python/lbfe/meshes.py --mesher swept: section triangles h = d/N, axial layers h/2).
+// Measured errors 11.2 %, 3.39 %, 2.00 % (gmsh's Delaunay meshes: 13.4 %, 5.36 %, 2.94 %). About
+// 0.4 % of the 12-across error is the fully clamped end face (3-D root stiffening, ∝ (d/L)²: the
+// same mesh at L/d = 20 has 3.08 % instead of 3.39 % at 8 across), not the elements.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -40,7 +41,8 @@ TEST(FemCantilever, TipDeflectionConvergesToTimoshenkoFromBelow) {
   EXPECT_LT(e4, 0) << "P1 tets are too stiff in bending";
   EXPECT_LT(std::abs(e8), std::abs(e4));
   EXPECT_LT(std::abs(e12), std::abs(e8));
-  EXPECT_LT(std::abs(e12), 0.035) << "12 across";
+  // Issue 4's criterion is 2 %; measured 1.9998 %, so the bound leaves 0.05 % for gmsh/solver drift.
+  EXPECT_LT(std::abs(e12), 0.0205) << "12 across";
   // Observed order between 8 and 12 across: locking error ~ h^p with p in (1, 2.5).
   const double p = std::log(e8 / e12) / std::log(12.0 / 8.0);
   EXPECT_GT(p, 1.0);

@@ -10,26 +10,27 @@ lbfe_add_validation(fem_patch TIMEOUT 120 ARGS -scene patch -elements_across 6
 lbfe_add_validation(fem_patch_np2 NP 2 TIMEOUT 120 ARGS -scene patch -mesh ${FEM_MESHES}/cube.msh
                     CHECKS max_strain_error<1e-10)
 
-# Cantilever vs Timoshenko. P1 tets lock in bending: 2.9 % at 12 across, 1.9 % at 16 (the 4 -> 8 -> 12
-# convergence is unit.test_fem_cantilever).
-lbfe_add_validation(fem_cantilever_n16 TIMEOUT 240 ARGS -scene cantilever ${FEM_BEAM} -elements_across 16
-                    CHECKS tip_deflection~rel:0.02)
+# Cantilever vs Timoshenko on swept meshes (section h = d/N, layers h/2). Tip load: 3.39 % at 8 across,
+# 2.00 % at 12 (the 4 -> 8 -> 12 convergence is unit.test_fem_cantilever); uniform load 2.19 % at 12.
+lbfe_add_validation(fem_cantilever_n12_uniform TIMEOUT 240
+                    ARGS -scene cantilever ${FEM_BEAM} -elements_across 12 -load uniform
+                    CHECKS tip_deflection~rel:0.025)
 lbfe_add_validation(fem_cantilever_np2 NP 2 TIMEOUT 120
                     ARGS -scene cantilever ${FEM_BEAM} -mesh ${FEM_MESHES}/cantilever_n8.msh
-                    CHECKS tip_deflection~rel:0.06)
+                    CHECKS tip_deflection~rel:0.04)
 # Suddenly applied uniform load, damped (ζ = 0.2) for 15 periods: settles on the static answer
-# (8 across: static error 5.3 %).
+# (swept 8 across: 3.6 % low).
 lbfe_add_validation(fem_cantilever_dynamic TIMEOUT 120
                     ARGS -scene cantilever ${FEM_BEAM} -mesh ${FEM_MESHES}/cantilever_n8.msh -load uniform -dynamic
                          ${FEM_MUMPS}
-                    CHECKS tip_deflection~rel:0.06)
+                    CHECKS tip_deflection~rel:0.045)
 
 # Newmark β = ¼, γ = ½: energy conserved over 100 periods (coarse mesh, cached Cholesky).
 lbfe_add_validation(fem_oscillator_energy TIMEOUT 120
                     ARGS -scene oscillator ${FEM_BEAM} -mesh ${FEM_MESHES}/cantilever_n4.msh -periods 100 ${FEM_MUMPS}
                     CHECKS energy_drift<1e-6)
-# Period vs the first bending mode of a Timoshenko beam (12 across: stiffness error 2.9 %, period
-# -1.3 %; 30 steps per period add +0.4 % period elongation).
+# Period vs the first bending mode of a Timoshenko beam (swept 12 across: stiffness error 2.0 %,
+# period measured -0.81 %, including the Newmark period elongation of the time step).
 lbfe_add_validation(fem_oscillator_period TIMEOUT 240
                     ARGS -scene oscillator ${FEM_BEAM} -elements_across 12 -periods 5 ${FEM_MUMPS}
                     CHECKS period~rel:0.02 energy_drift<1e-6)
