@@ -580,7 +580,7 @@ PetscErrorCode SurfaceLattice::CollectLinks() {
   PetscFunctionBeginUser;
   ++link_collections_;
   links_.clear();
-  link_node_.clear();
+  link_origin_.clear();
   cand_begin_.assign(1, 0);
   cand_items_.clear();
   for (PetscInt r : near_list_) {
@@ -602,7 +602,7 @@ PetscErrorCode SurfaceLattice::CollectLinks() {
                  ") next to owned fluid could not be classified: increase the SurfaceLattice halo",
                  g[0], g[1], g[2]);
       links_.push_back({g, i, PETSC_MAX_REAL, -1, {0, 0, 0}, {0, 0, 0}, b});
-      link_node_.push_back(r);
+      link_origin_.push_back(o);
       // Candidates: the triangles of body b in the node's bin that a crossing can still reach while
       // the layout holds, in bin order (increasing placed index), as a full search sees them. A
       // crossing X = sum w_k p_k (w_k >= 0) lies within kSlack (max norm) of the layout triangle's
@@ -636,8 +636,7 @@ PetscErrorCode SurfaceLattice::EvaluateLinks() {
   for (size_t l = 0; l < links_.size(); ++l) {
     CutLink &best = links_[l];
     const int i = best.dir;
-    const PetscInt r = link_node_[l];
-    const Vec3 o = Position(r % dim_[0], (r / dim_[0]) % dim_[1], r / (dim_[0] * dim_[1]));
+    const Vec3 &o = link_origin_[l];
     Vec3 llo = o, lhi = o;
     for (int a = 0; a < 3; ++a) (kVelocity[i][a] > 0 ? lhi : llo)[a] += kVelocity[i][a];
     best.q = PETSC_MAX_REAL;

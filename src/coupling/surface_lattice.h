@@ -104,7 +104,7 @@ class SurfaceLattice {
   PetscInt LayoutBuilds() const { return layout_builds_; }
   PetscInt LinkCollections() const { return link_collections_; }
   // How far (lattice spacings) a triangle's bounding box may move before the layout is rebuilt.
-  static constexpr double kSlack = 0.25;
+  static constexpr double kSlack = 0.1;
   const LatticeBox &Box() const { return box_; }
 
  private:
@@ -167,7 +167,7 @@ class SurfaceLattice {
   std::vector<Vec3> layout_shift_;
   std::vector<Placed> layout_;
   std::vector<CutLink> links_;
-  std::vector<PetscInt> link_node_;  // region index of each link's fluid node
+  std::vector<Vec3> link_origin_;  // position of each link's fluid node (region coordinates)
   // Candidate placed triangles of link l: cand_items_[cand_begin_[l] .. cand_begin_[l + 1]).
   std::vector<PetscInt> cand_begin_, cand_items_;
   std::vector<FlippedNode> covered_, uncovered_;
