@@ -2,9 +2,9 @@
 // Timoshenko's δ = PL³/(3EI) + PL/(κGA) over 4 → 8 → 12 elements across the diameter, from below
 // (linear tetrahedra lock in bending: REFERENCES.md §2).
 // Swept meshes (python/lbfe/meshes.py --mesher swept: section triangles h = d/N, axial layers h/2).
-// Measured errors 11.2 %, 3.39 %, 2.00 % (gmsh's Delaunay meshes: 13.4 %, 5.36 %, 2.94 %). About
-// 0.4 % of the 12-across error is the fully clamped end face (3-D root stiffening, ∝ (d/L)²: the
-// same mesh at L/d = 20 has 3.08 % instead of 3.39 % at 8 across), not the elements.
+// Measured errors 11.2 %, 3.39 %, 2.00 % (gmsh's Delaunay meshes: 13.4 %, 5.36 %, 2.94 %). An estimated
+// 0.4 % of the 12-across error is end effects, mainly the fully clamped face (3-D root stiffening,
+// ∝ (d/L)²: the same mesh at L/d = 20 has 3.08 % instead of 3.39 % at 8 across), not the elements.
 #include <gtest/gtest.h>
 
 #include <cmath>
