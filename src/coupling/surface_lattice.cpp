@@ -288,10 +288,10 @@ void SurfaceLattice::Geometry() {
 }
 
 bool SurfaceLattice::LayoutHolds() const {
-  if (placed_.size() != layout_tri_.size()) return false;
+  if (placed_.size() != layout_.size()) return false;
   for (size_t t = 0; t < placed_.size(); ++t) {
     const Placed &pl = placed_[t];
-    if (pl.tri != layout_tri_[t] || pl.shift != layout_shift_[t]) return false;
+    if (pl.tri != layout_[t].tri || pl.shift != layout_[t].shift) return false;
     for (int k = 0; k < 3; ++k)
       for (int a = 0; a < 3; ++a)
         if (std::fabs(pl.p[k][a] - layout_[t].p[k][a]) > kSlack) return false;
@@ -302,12 +302,6 @@ bool SurfaceLattice::LayoutHolds() const {
 void SurfaceLattice::Layout() {
   ++layout_builds_;
   layout_ = placed_;
-  layout_tri_.resize(placed_.size());
-  layout_shift_.resize(placed_.size());
-  for (size_t t = 0; t < placed_.size(); ++t) {
-    layout_tri_[t] = placed_[t].tri;
-    layout_shift_[t] = placed_[t].shift;
-  }
   // Bin r holds every triangle whose grown box [lo - kSlack, hi + kSlack] meets [x_r - 1, x_r + 1]^3
   // (closed), x_r the position of node r: the reach of every link from r, so one bin serves all of a
   // node's links for as long as the layout holds.

@@ -162,10 +162,7 @@ class SurfaceLattice {
   std::vector<PetscInt> bin_begin_, bin_count_, bin_items_, bin_touched_;
   mutable std::vector<PetscInt> stamp_;
   mutable PetscInt stamp_value_ = 0;
-  // Per placed triangle at layout time: identity, vertices, box, normal and plane offset.
-  std::vector<PetscInt> layout_tri_;
-  std::vector<Vec3> layout_shift_;
-  std::vector<Placed> layout_;
+  std::vector<Placed> layout_;  // the placed triangles at layout time
   std::vector<CutLink> links_;
   std::vector<Vec3> link_origin_;  // position of each link's fluid node (region coordinates)
   // Candidate placed triangles of link l: cand_items_[cand_begin_[l] .. cand_begin_[l + 1]).
