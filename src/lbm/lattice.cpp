@@ -179,6 +179,7 @@ PetscErrorCode LatticeFluid::SetSolid(const SolidFunction &body_at, int nbodies,
       }
   body_ = std::move(body);
   links_.clear();
+  links_stale_ = false;
   for (std::int64_t k = 0; k < size_[2]; ++k)
     for (std::int64_t j = 0; j < size_[1]; ++j)
       for (std::int64_t i = 0; i < size_[0]; ++i) AddStaticLinks(Local(start_[0] + i, start_[1] + j, start_[2] + k));
@@ -336,6 +337,7 @@ void LatticeFluid::BounceBack() {
 PetscErrorCode LatticeFluid::Step() {
   PetscFunctionBeginUser;
   if (nodes_changed_) BuildRuns();
+  DropCoveredLinks();
   PetscCall(Exchange());
   BounceBack();
   CollisionRates rates;
@@ -546,13 +548,29 @@ PetscErrorCode LatticeFluid::CoverNode(const std::array<PetscInt, 3> &ijk, doubl
   for (int q = 0; q < kQ; ++q)
     for (int d = 0; d < 3; ++d) momentum[d] += kC[q][d] * Slot(q)[c];
   type_[c] = kCovered;
-  links_.erase(std::remove_if(links_.begin(), links_.end(), [c](const StaticLink &L) { return L.src == c; }),
-               links_.end());
+  links_stale_ = true;
   nodes_changed_ = true;
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode LatticeFluid::UncoverNode(const std::array<PetscInt, 3> &ijk, const double u_s[3], double *rho_bar) {
+PetscErrorCode LatticeFluid::CoverNodes(const std::vector<std::array<PetscInt, 3>> &nodes,
+                                        std::vector<std::array<double, 3>> *momenta) {
+  PetscFunctionBeginUser;
+  momenta->resize(nodes.size());
+  for (std::size_t m = 0; m < nodes.size(); ++m) PetscCall(CoverNode(nodes[m], (*momenta)[m].data()));
+  PetscFunctionReturn(0);
+}
+
+// Static links exist only from fluid sources, and a source leaves the fluid only by CoverNode: one
+// order-preserving pass removes what node-by-node erasure would have (same list, same force sums).
+void LatticeFluid::DropCoveredLinks() {
+  if (!links_stale_) return;
+  links_.erase(std::remove_if(links_.begin(), links_.end(), [this](const StaticLink &L) { return type_[L.src] != kFluid; }),
+               links_.end());
+  links_stale_ = false;
+}
+
+PetscErrorCode LatticeFluid::CheckUncover(const std::array<PetscInt, 3> &ijk) const {
   PetscFunctionBeginUser;
   PetscCheck(Owns(ijk[0], ijk[1], ijk[2]), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
              "UncoverNode (%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT ") is not owned by this rank", ijk[0],
@@ -561,6 +579,13 @@ PetscErrorCode LatticeFluid::UncoverNode(const std::array<PetscInt, 3> &ijk, con
   PetscCheck(type_[c] == kCovered, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONGSTATE,
              "UncoverNode (%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT ") was not covered (type %d)", ijk[0],
              ijk[1], ijk[2], (int)type_[c]);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode LatticeFluid::UncoverNode(const std::array<PetscInt, 3> &ijk, const double u_s[3], double *rho_bar) {
+  PetscFunctionBeginUser;
+  PetscCall(CheckUncover(ijk));
+  const std::int64_t c = Local(ijk[0], ijk[1], ijk[2]);
   // ρ̄: mean density of the owned fluid neighbours (Nguyen & Ladd 2002), ρ₀ without any.
   double sum = 0.0;
   int count = 0;
@@ -574,9 +599,120 @@ PetscErrorCode LatticeFluid::UncoverNode(const std::array<PetscInt, 3> &ijk, con
   }
   *rho_bar = count ? sum / count : params_.rho0;
   for (int q = 0; q < kQ; ++q) Slot(q)[c] = Equilibrium(q, *rho_bar, u_s);
+  DropCoveredLinks();
   type_[c] = kFluid;
   AddStaticLinks(c);
   nodes_changed_ = true;
+  PetscFunctionReturn(0);
+}
+
+namespace {
+constexpr double kNotFluid = -1.0, kUnset = -2.0;  // ExchangeDensity markers (densities are > 0)
+}  // namespace
+
+// The owned nodes on the block's faces, then one scalar halo exchange axis by axis (as in
+// Exchange(), over the halo rows of the axes before, so edge halos arrive too); across the
+// periodic pressure jump the neighbour's density shifts by ±Δρ like its populations.
+PetscErrorCode LatticeFluid::ExchangeDensity(std::vector<double> *rho) const {
+  PetscFunctionBeginUser;
+  rho->assign((std::size_t)(sx_ * sy_ * sz_), kNotFluid);
+  double *r = rho->data();
+  for (std::int64_t k = 1; k <= size_[2]; ++k)
+    for (std::int64_t j = 1; j <= size_[1]; ++j) {
+      const bool face_row = k == 1 || k == size_[2] || j == 1 || j == size_[1];
+      for (std::int64_t i = 1; i <= size_[0]; ++i) {
+        const std::int64_t c = i + sx_ * (j + sy_ * k);
+        if (!face_row && i != 1 && i != size_[0]) {
+          r[c] = kUnset;
+          continue;
+        }
+        double u[3];
+        if (type_[c] == kFluid) MacroscopicAt(c, &r[c], u);
+      }
+    }
+  const std::int64_t ext[3][2] = {{1, size_[0] + 1}, {1, size_[1] + 1}, {1, size_[2] + 1}};
+  const std::int64_t sd[3] = {1, sx_, sx_ * sy_};
+  std::vector<double> send, recv;
+  for (int d = 0; d < 3; ++d) {
+    if (nbr_[d][0] == MPI_PROC_NULL && nbr_[d][1] == MPI_PROC_NULL) continue;
+    const int a = (d + 1) % 3, b = (d + 2) % 3;
+    const std::int64_t alo = a < d ? 0 : ext[a][0], ahi = a < d ? ext[a][1] + 1 : ext[a][1];
+    const std::int64_t blo = b < d ? 0 : ext[b][0], bhi = b < d ? ext[b][1] + 1 : ext[b][1];
+    const std::size_t count = (std::size_t)((ahi - alo) * (bhi - blo));
+    send.resize(2 * count);
+    recv.resize(2 * count);
+    auto plane = [&](std::int64_t layer, auto &&visit) {
+      std::size_t m = 0;
+      for (std::int64_t jb = blo; jb < bhi; ++jb)
+        for (std::int64_t ja = alo; ja < ahi; ++ja) visit(m++, r[layer * sd[d] + ja * sd[a] + jb * sd[b]]);
+    };
+    plane(size_[d], [&](std::size_t m, double v) { send[m] = v; });
+    plane(1, [&](std::size_t m, double v) { send[count + m] = v; });
+    MPI_Request req[4];
+    const int tag_up = 720 + 2 * d, tag_down = 721 + 2 * d;
+    PetscCallMPI(MPI_Irecv(recv.data(), (int)count, MPI_DOUBLE, nbr_[d][0], tag_up, comm_, &req[0]));
+    PetscCallMPI(MPI_Irecv(recv.data() + count, (int)count, MPI_DOUBLE, nbr_[d][1], tag_down, comm_, &req[1]));
+    PetscCallMPI(MPI_Isend(send.data(), (int)count, MPI_DOUBLE, nbr_[d][1], tag_up, comm_, &req[2]));
+    PetscCallMPI(MPI_Isend(send.data() + count, (int)count, MPI_DOUBLE, nbr_[d][0], tag_down, comm_, &req[3]));
+    PetscCallMPI(MPI_Waitall(4, req, MPI_STATUSES_IGNORE));
+    const bool jump = params_.pressure_axis == d;
+    const double in = jump && start_[d] == 0 ? params_.pressure_drop : 0.0;
+    const double out = jump && start_[d] + size_[d] == n_[d] ? -params_.pressure_drop : 0.0;
+    auto store = [&](const double *buf, double shift) {
+      return [buf, shift](std::size_t m, double &v) { v = buf[m] > 0.0 ? buf[m] + shift : buf[m]; };
+    };
+    if (nbr_[d][0] != MPI_PROC_NULL) plane(0, store(recv.data(), in));
+    if (nbr_[d][1] != MPI_PROC_NULL) plane(size_[d] + 1, store(recv.data() + count, out));
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode LatticeFluid::UncoverNodes(const std::vector<std::array<PetscInt, 3>> &nodes,
+                                          const std::vector<std::array<double, 3>> &u_s, std::vector<double> *rho_bar) {
+  PetscFunctionBeginUser;
+  PetscCheck(u_s.size() == nodes.size(), PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ,
+             "UncoverNodes: %zu velocities for %zu nodes; pass one u_s per node", u_s.size(), nodes.size());
+  // A bad node on one rank must not leave the others waiting in the halo exchange.
+  int bad = 0, any_bad = 0;
+  for (const auto &ijk : nodes) {
+    const std::int64_t c = Owns(ijk[0], ijk[1], ijk[2]) ? Local(ijk[0], ijk[1], ijk[2]) : -1;
+    if (c < 0 || type_[c] != kCovered) bad = 1;
+  }
+  PetscCallMPI(MPI_Allreduce(&bad, &any_bad, 1, MPI_INT, MPI_MAX, comm_));
+  if (bad)
+    for (const auto &ijk : nodes) PetscCall(CheckUncover(ijk));
+  PetscCheck(!any_bad, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONGSTATE,
+             "UncoverNodes: another rank was given a node it does not own or that was not covered");
+  std::vector<double> rho;
+  PetscCall(ExchangeDensity(&rho));
+  // ρ̄ (Nguyen & Ladd 2002) from the densities before the batch, owned or halo, ρ₀ without any.
+  rho_bar->resize(nodes.size());
+  for (std::size_t m = 0; m < nodes.size(); ++m) {
+    const std::int64_t c = Local(nodes[m][0], nodes[m][1], nodes[m][2]);
+    double sum = 0.0;
+    int count = 0;
+    for (int q = 1; q < kQ; ++q) {
+      const std::int64_t nb = c + Offset(q);
+      double r = rho[nb];
+      if (r == kUnset) {  // an owned node off the faces: the exchange left it to be computed here
+        double u[3];
+        if (type_[nb] != kFluid) continue;
+        MacroscopicAt(nb, &r, u);
+      }
+      if (r == kNotFluid) continue;
+      sum += r;
+      ++count;
+    }
+    (*rho_bar)[m] = count ? sum / count : params_.rho0;
+  }
+  DropCoveredLinks();
+  for (std::size_t m = 0; m < nodes.size(); ++m) {
+    const std::int64_t c = Local(nodes[m][0], nodes[m][1], nodes[m][2]);
+    for (int q = 0; q < kQ; ++q) Slot(q)[c] = Equilibrium(q, (*rho_bar)[m], u_s[m].data());
+    type_[c] = kFluid;
+  }
+  for (const auto &ijk : nodes) AddStaticLinks(Local(ijk[0], ijk[1], ijk[2]));
+  if (!nodes.empty()) nodes_changed_ = true;
   PetscFunctionReturn(0);
 }
 

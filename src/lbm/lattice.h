@@ -109,8 +109,20 @@ class LatticeFluid {
   PetscErrorCode SetMovingLinks(const std::vector<CutLink> &links);
   // Force on the solid from each moving link during the last Step(), in SetMovingLinks order.
   const std::vector<std::array<double, 3>> &MovingLinkForces() const { return moving_force_; }
+  // Rank-local, O(1): the node's static links are dropped in one pass before the next use of the
+  // link list, so covering N nodes costs O(N + links), not O(N × links).
   PetscErrorCode CoverNode(const std::array<PetscInt, 3> &ijk, double momentum[3]);
+  // momenta[m] = what CoverNode returns for nodes[m]; the same result as node-by-node calls.
+  PetscErrorCode CoverNodes(const std::vector<std::array<PetscInt, 3>> &nodes, std::vector<std::array<double, 3>> *momenta);
+  // Rank-local: ρ̄ counts only the fluid neighbours this rank owns, so it depends on the
+  // decomposition next to a rank boundary. UncoverNodes is the decomposition-independent form.
   PetscErrorCode UncoverNode(const std::array<PetscInt, 3> &ijk, const double u_s[3], double *rho_bar);
+  // Collective (every rank, possibly with an empty list): one density-halo exchange, then every node
+  // starts at f^eq(ρ̄, u_s[m]), ρ̄ (rho_bar[m]) the mean density of its fluid neighbours on any rank
+  // (periodic images included) as they were before the call; nodes of the same batch do not count,
+  // so the result is independent of the order of the list and of the decomposition.
+  PetscErrorCode UncoverNodes(const std::vector<std::array<PetscInt, 3>> &nodes,
+                              const std::vector<std::array<double, 3>> &u_s, std::vector<double> *rho_bar);
   void Ownership(PetscInt start[3], PetscInt size[3]) const;
 
   // --- output ---
@@ -150,6 +162,10 @@ class LatticeFluid {
   void AddStaticLinks(std::int64_t src);
   WallFraction wall_fraction_;
   PetscErrorCode Exchange();
+  // ρ of the fluid nodes on the owned block's faces into the halo of *rho (−1: not fluid).
+  PetscErrorCode ExchangeDensity(std::vector<double> *rho) const;
+  void DropCoveredLinks();
+  PetscErrorCode CheckUncover(const std::array<PetscInt, 3> &ijk) const;
   void BounceBack();
   void MacroscopicAt(std::int64_t c, double *rho, double u[3]) const;
   PetscErrorCode SumFluid(double sum[8]) const;
@@ -176,7 +192,7 @@ class LatticeFluid {
   std::vector<double> body_ft_;             // per body: F (3) and Σ r × F about the origin (3)
   std::vector<double> sendbuf_, recvbuf_;
   PetscInt step_ = 0;
-  bool hook_used_ = false, nodes_changed_ = false;
+  bool hook_used_ = false, nodes_changed_ = false, links_stale_ = false;  // stale: links of covered nodes remain
 };
 
 }  // namespace lbfe::lbm
