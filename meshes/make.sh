@@ -6,7 +6,7 @@ export PYTHONPATH="$here/../python${PYTHONPATH:+:$PYTHONPATH}"
 py=/usr/bin/python3
 [ -x "$py" ] || py=python3
 # Cantilever, d = 1, L = 10 (L/d = 10), clamped at x = 0, tip at x = 10; 4 and 8 elements across,
-# swept (section triangles of h = d/N, axial layers h/2), as the cantilever scene generates them.
+# swept (section triangles of h = d/N, axial layers 0.4 h), as the cantilever scene generates them.
 "$py" -m lbfe.meshes cantilever --d 1 --length 10 --elements-across 4 --mesher swept -o "$here/cantilever_n4.msh"
 "$py" -m lbfe.meshes cantilever --d 1 --length 10 --elements-across 8 --mesher swept -o "$here/cantilever_n8.msh"
 # Unit cube, h = 1/6, faces 21..26, for the FE patch test.

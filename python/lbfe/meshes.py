@@ -24,9 +24,9 @@ Fibre volume mesh (fibre, cantilever, stack: ``--mesher``):
 ``delaunay`` (default) gmsh's Delaunay volume: h holds on the surface, its interior comes out
                 coarser (mean tet edge 1.18-1.30 h, meshes/README.md).
 ``swept``       the end-a section meshed in triangles of size h, extruded in round(L / (r h)) layers
-                (``--layer-ratio r``, default 0.5), each prism split into 3 tets: the section size h
-                holds through the whole volume. The cantilever scene uses it (layers h/2): the tip
-                deflection of a clamped L/d = 10 beam is 2.0 % below Timoshenko at 12 across, against
+                (``--layer-ratio r``, default 0.4), each prism split into 3 tets: the section size h
+                holds through the whole volume. The cantilever scene uses it (layers 0.4 h): the tip
+                deflection of a clamped L/d = 10 beam is 1.88 % below Timoshenko at 12 across, against
                 2.9 % on the Delaunay mesh (meshes/README.md).
 Units are those of the numbers given: metres for physical runs, lattice units with ``--dx 1``; the
 file carries no unit.
@@ -93,7 +93,7 @@ class MeshSpec:
     spheres: list[tuple[tuple[float, float, float], float]] = field(default_factory=list)  # centre, diameter
     cube_side: float = 0.0
     mesher: str = "delaunay"            # fibres: "delaunay" or "swept" (extruded section)
-    layer_ratio: float = 0.5            # swept: layer thickness / h
+    layer_ratio: float = 0.4            # swept: layer thickness / h
 
 
 def element_size(reference: float, elements_across: float | None, lfea: float | None, dx: float | None) -> float:
@@ -373,8 +373,8 @@ def parser() -> argparse.ArgumentParser:
         sp.add_argument("--mesher", choices=MESHERS, default=default,
                         help="swept: section triangles of size h extruded in layers of h; "
                         f"delaunay: gmsh's unstructured volume mesh (default {default})")
-        sp.add_argument("--layer-ratio", type=float, default=0.5,
-                        help="swept: axial layer thickness over h (default 0.5: P1 tets lock less "
+        sp.add_argument("--layer-ratio", type=float, default=0.4,
+                        help="swept: axial layer thickness over h (default 0.4: P1 tets lock less "
                         "in bending with thinner layers)")
 
     def common(sp):

@@ -10,7 +10,7 @@ PetscErrorCode CantileverConfig::Read(OptionsBlock &opts) {
   PetscCall(opts.String("-mesh", "gmsh mesh file (clamp tag 101, tip 102); empty: generate with lbfe.meshes", &mesh));
   PetscCall(opts.Real("-length", "fibre length L (m)", &length, 0, PETSC_MAX_REAL, true));
   PetscCall(opts.Real("-diameter", "fibre diameter d (m)", &diameter, 0, PETSC_MAX_REAL, true));
-  PetscCall(opts.Int("-elements_across", "elements across the diameter: section edge h = d/N, swept in layers h/2",
+  PetscCall(opts.Int("-elements_across", "elements across the diameter: section edge h = d/N, swept in layers 0.4 h",
                      &elements_across, 1, 200));
   PetscCall(opts.Choice("-load", "tip: traction on the tip face; uniform: body force along the fibre", {"tip", "uniform"},
                         &kind));
@@ -40,10 +40,10 @@ PetscErrorCode BuildCantilever(MPI_Comm comm, const CantileverConfig &cfg, const
     std::snprintf(d, sizeof d, "%.17g", (double)cfg.diameter);
     std::snprintf(n, sizeof n, "%d", (int)cfg.elements_across);
     path = workdir + "/cantilever.msh";
-    // Swept mesh, layers h/2: P1 tets lock less in bending than on gmsh's Delaunay volume mesh at the
-    // same section size (12 across: 2.0 % vs 2.9 % below Timoshenko, meshes/README.md).
+    // Swept mesh, layers 0.4 h: P1 tets lock less in bending than on gmsh's Delaunay volume mesh at the
+    // same section size (12 across: 1.88 % vs 2.94 % below Timoshenko, meshes/README.md).
     PetscCall(GenerateMesh(comm, {"cantilever", "--d", d, "--length", len, "--elements-across", n, "--mesher", "swept",
-                                  "--layer-ratio", "0.5"}, path));
+                                  "--layer-ratio", "0.4"}, path));
   }
   if (mesh_path) *mesh_path = path;
   PetscCall(LoadMesh(comm, path, {{3, 1, "body_0"}, {2, kClampTag, "clamp"}, {2, kTipTag, "tip"}}, cfg.partitioner, &dm));

@@ -1,8 +1,8 @@
 // Clamped circular cantilever, L/d = 10, tip load: the P1 tip deflection converges towards
 // Timoshenko's δ = PL³/(3EI) + PL/(κGA) over 4 → 8 → 12 elements across the diameter, from below
 // (linear tetrahedra lock in bending: REFERENCES.md §2).
-// Swept meshes (python/lbfe/meshes.py --mesher swept: section triangles h = d/N, axial layers h/2).
-// Measured errors 11.2 %, 3.39 %, 2.00 % (gmsh's Delaunay meshes: 13.4 %, 5.36 %, 2.94 %). An estimated
+// Swept meshes (python/lbfe/meshes.py --mesher swept: section triangles h = d/N, axial layers 0.4 h).
+// Measured errors 10.2 %, 3.13 %, 1.88 % (gmsh's Delaunay meshes: 13.4 %, 5.36 %, 2.94 %). An estimated
 // 0.4 % of the 12-across error is end effects, mainly the fully clamped face (3-D root stiffening,
 // ∝ (d/L)²: the same mesh at L/d = 20 has 3.08 % instead of 3.39 % at 8 across), not the elements.
 #include <gtest/gtest.h>
@@ -41,8 +41,7 @@ TEST(FemCantilever, TipDeflectionConvergesToTimoshenkoFromBelow) {
   EXPECT_LT(e4, 0) << "P1 tets are too stiff in bending";
   EXPECT_LT(std::abs(e8), std::abs(e4));
   EXPECT_LT(std::abs(e12), std::abs(e8));
-  // Issue 4's criterion is 2 %; measured 1.9998 %, so the bound leaves 0.05 % for gmsh/solver drift.
-  EXPECT_LT(std::abs(e12), 0.0205) << "12 across";
+  EXPECT_LT(std::abs(e12), 0.02) << "12 across (issue 4's criterion; measured 1.88 %)";
   // Observed order between 8 and 12 across: locking error ~ h^p with p in (1, 2.5).
   const double p = std::log(e8 / e12) / std::log(12.0 / 8.0);
   EXPECT_GT(p, 1.0);

@@ -10,8 +10,8 @@ lbfe_add_validation(fem_patch TIMEOUT 120 ARGS -scene patch -elements_across 6
 lbfe_add_validation(fem_patch_np2 NP 2 TIMEOUT 120 ARGS -scene patch -mesh ${FEM_MESHES}/cube.msh
                     CHECKS max_strain_error<1e-10)
 
-# Cantilever vs Timoshenko on swept meshes (section h = d/N, layers h/2). Tip load: 3.39 % at 8 across,
-# 2.00 % at 12 (the 4 -> 8 -> 12 convergence is unit.test_fem_cantilever); uniform load 2.19 % at 12.
+# Cantilever vs Timoshenko on swept meshes (section h = d/N, layers 0.4 h). Tip load: 3.13 % at 8 across,
+# 1.88 % at 12 (the 4 -> 8 -> 12 convergence is unit.test_fem_cantilever); uniform load 2.06 % at 12.
 lbfe_add_validation(fem_cantilever_n12_uniform TIMEOUT 240
                     ARGS -scene cantilever ${FEM_BEAM} -elements_across 12 -load uniform
                     CHECKS tip_deflection~rel:0.025)
@@ -19,7 +19,7 @@ lbfe_add_validation(fem_cantilever_np2 NP 2 TIMEOUT 120
                     ARGS -scene cantilever ${FEM_BEAM} -mesh ${FEM_MESHES}/cantilever_n8.msh
                     CHECKS tip_deflection~rel:0.04)
 # Suddenly applied uniform load, damped (ζ = 0.2) for 15 periods: settles on the static answer
-# (swept 8 across: 3.6 % low).
+# (swept 8 across: 3.3 % low).
 lbfe_add_validation(fem_cantilever_dynamic TIMEOUT 120
                     ARGS -scene cantilever ${FEM_BEAM} -mesh ${FEM_MESHES}/cantilever_n8.msh -load uniform -dynamic
                          ${FEM_MUMPS}
@@ -29,8 +29,8 @@ lbfe_add_validation(fem_cantilever_dynamic TIMEOUT 120
 lbfe_add_validation(fem_oscillator_energy TIMEOUT 120
                     ARGS -scene oscillator ${FEM_BEAM} -mesh ${FEM_MESHES}/cantilever_n4.msh -periods 100 ${FEM_MUMPS}
                     CHECKS energy_drift<1e-6)
-# Period vs the first bending mode of a Timoshenko beam (swept 12 across: stiffness error 2.0 %,
-# period measured -0.81 %, including the Newmark period elongation of the time step).
+# Period vs the first bending mode of a Timoshenko beam (swept 12 across: stiffness error 1.9 %,
+# period measured -0.8 %, including the Newmark period elongation of the time step).
 lbfe_add_validation(fem_oscillator_period TIMEOUT 240
                     ARGS -scene oscillator ${FEM_BEAM} -elements_across 12 -periods 5 ${FEM_MUMPS}
                     CHECKS period~rel:0.02 energy_drift<1e-6)
