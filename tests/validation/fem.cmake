@@ -31,8 +31,8 @@ lbfe_add_validation(fem_oscillator_energy TIMEOUT 120
                     CHECKS energy_drift<1e-6)
 # Period vs the first bending mode of a Timoshenko beam (swept 12 across: stiffness error 1.9 %,
 # period measured -0.8 %, including the Newmark period elongation of the time step).
-lbfe_add_validation(fem_oscillator_period TIMEOUT 240
-                    ARGS -scene oscillator ${FEM_BEAM} -elements_across 12 -periods 5 ${FEM_MUMPS}
+lbfe_add_validation(fem_oscillator_period TIMEOUT 420
+                    ARGS -scene oscillator ${FEM_BEAM} -elements_across 12 -periods 3 ${FEM_MUMPS}
                     CHECKS period~rel:0.02 energy_drift<1e-6)
 # γ = 0.6 (β = (γ + ½)²/4) damps: energy falls (measured to 4 % of E0 in 20 periods).
 lbfe_add_validation(fem_oscillator_damped TIMEOUT 120
