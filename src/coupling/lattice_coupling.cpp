@@ -174,11 +174,19 @@ PetscErrorCode LatticeCoupling::Move(const SourceSurface &mine) {
   for (const auto &x : impulse)
     for (int a = 0; a < 3; ++a) total_[a] += x[a];
   impulse.clear();
+  // One collective call on every rank (possibly with no node), so rho_bar counts fluid neighbours on
+  // any rank and the result does not depend on the decomposition.
+  std::vector<std::array<PetscInt, 3>> uncover_nodes;
+  std::vector<std::array<double, 3>> uncover_us;
   for (const FlippedNode &f : lattice_.Uncovered()) {
-    const Vec3 us = SurfaceVelocity(local_, f.tri, f.w);
-    double rho_bar;
-    PetscCall(fluid_->UncoverNode(f.node, us.data(), &rho_bar));
-    impulse.push_back({-rho_bar * us[0], -rho_bar * us[1], -rho_bar * us[2]});
+    uncover_nodes.push_back(f.node);
+    uncover_us.push_back(SurfaceVelocity(local_, f.tri, f.w));
+  }
+  std::vector<double> rho_bar;
+  PetscCall(fluid_->UncoverNodes(uncover_nodes, uncover_us, &rho_bar));
+  for (size_t m = 0; m < uncover_nodes.size(); ++m) {
+    const auto &us = uncover_us[m];
+    impulse.push_back({-rho_bar[m] * us[0], -rho_bar[m] * us[1], -rho_bar[m] * us[2]});
   }
   SpreadNodeImpulses(local_, lattice_.Uncovered(), impulse, &vertex_force_);
   for (const auto &x : impulse)
