@@ -14,6 +14,8 @@
 #include "coupling/solid_body.h"
 #include "fem/beam.h"
 #include "fem/cantilever.h"
+#include "fem/fields.h"
+#include "lbm/field_output.h"
 #include "scenes/scene.h"
 
 namespace lbfe {
@@ -113,10 +115,21 @@ class FibreInFlowScene : public Scene {
     PetscInt samples = 0;
     const double t0[3] = {ctx.timers.Seconds(Module::LBM), ctx.timers.Seconds(Module::Coupling),
                           ctx.timers.Seconds(Module::FE)};
+    // Fields: the lattice (density, velocity, node type) and the fibre (displacement, von Mises)
+    // every -output_interval LB steps, and the final state.
+    lbm::LatticeFieldOutput lattice_out;
+    TetMeshFieldWriter solid_out;
+    PetscCall(lattice_out.Setup(lf, ctx.output_dir, "fluid", ctx.output_interval));
+    PetscCall(fem::SetupSolidWriter(body.solid, ctx.output_dir, "fibre", &solid_out));
     for (PetscInt s = 1; s <= nfe; ++s) {
       if (s == from + 1) coupled.AccumulateForces(Fsum);
       PetscCall(coupled.Step());
       PetscCall(progress.Update(s));
+      if ((ctx.output_interval > 0 && (s * k) % ctx.output_interval == 0) || s == nfe) {
+        ScopedTimer t(ctx.timers, Module::IO);
+        PetscCall(lattice_out.Maybe(lf, s * k));
+        PetscCall(fem::WriteSolidState(body.solid, solid_out, body.integrator->Displacement(), s * k, (double)(s * k)));
+      }
       if (s <= from) continue;
       PetscReal mean[3];
       PetscCall(body.solid.FaceAverage(fem::kTipTag, body.integrator->Displacement(), mean));
@@ -125,6 +138,10 @@ class FibreInFlowScene : public Scene {
       tip += mean[0];
       drag += coupled.LastForce()[0];
       ++samples;
+    }
+    {
+      ScopedTimer t(ctx.timers, Module::IO);
+      PetscCall(lattice_out.Final(lf));
     }
     const double per_step[3] = {(ctx.timers.Seconds(Module::LBM) - t0[0]) / (nfe * k),
                                 (ctx.timers.Seconds(Module::Coupling) - t0[1]) / (nfe * k),
