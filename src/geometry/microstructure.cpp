@@ -1,5 +1,7 @@
 #include "geometry/microstructure.h"
 
+#include <algorithm>
+
 #include <cmath>
 
 namespace lbfe::geom {
@@ -148,6 +150,16 @@ PetscErrorCode SimpleCubicSide(MPI_Comm comm, double radius, double solid_fracti
              "sphere solid fraction c = %g out of range: need 0 < c <= pi/6 = %.4f (touching spheres)", solid_fraction,
              kMaxSphereFraction);
   *side = radius * std::cbrt(4.0 * M_PI / (3.0 * solid_fraction));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SimpleCubicLatticeCell(MPI_Comm comm, double diameter, double solid_fraction, PetscInt min_side,
+                                      PetscInt *side, double *radius) {
+  double exact;
+  PetscFunctionBeginUser;
+  PetscCall(SimpleCubicSide(comm, 0.5 * diameter, solid_fraction, &exact));
+  *side = std::max<PetscInt>(min_side, (PetscInt)std::lround(exact));
+  PetscCall(SimpleCubicRadius(comm, (double)*side, solid_fraction, radius));
   PetscFunctionReturn(0);
 }
 

@@ -78,6 +78,10 @@ PetscErrorCode BuildStackColumn(MPI_Comm comm, const StackParams &p, double z0, 
 PetscErrorCode SimpleCubicRadius(MPI_Comm comm, double side, double solid_fraction, double *radius);
 PetscErrorCode SimpleCubicSide(MPI_Comm comm, double radius, double solid_fraction, double *side);
 PetscErrorCode BuildSimpleCubicCell(MPI_Comm comm, double side, double solid_fraction, std::unique_ptr<Assembly> *cell);
+// The lattice cell of a simple cubic array for a sphere of the given diameter: the side L is the
+// nearest whole number of nodes (at least min_side), and the radius then follows from c.
+PetscErrorCode SimpleCubicLatticeCell(MPI_Comm comm, double diameter, double solid_fraction, PetscInt min_side,
+                                      PetscInt *side, double *radius);
 
 // Cylinder radius a = L sqrt(c / pi), and the side for a radius.
 PetscErrorCode SquareArrayRadius(MPI_Comm comm, double side, double solid_fraction, double *radius);

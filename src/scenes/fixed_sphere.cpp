@@ -43,10 +43,9 @@ class FixedSphereScene : public Scene {
   PetscErrorCode Run(RunContext &ctx) override {
     PetscFunctionBeginUser;
     // 1. Cell as in sphere-array: side L a whole number of nodes, radius from c.
-    double side, radius;
-    PetscCall(geom::SimpleCubicSide(ctx.comm, 0.5 * d_, c_, &side));
-    const PetscInt L = std::max<PetscInt>(2, (PetscInt)std::lround(side));
-    PetscCall(geom::SimpleCubicRadius(ctx.comm, (double)L, c_, &radius));
+    double radius;
+    PetscInt L;
+    PetscCall(geom::SimpleCubicLatticeCell(ctx.comm, d_, c_, 2, &L, &radius));
     const double mu = fluid_.rho0 * fluid_.Viscosity();
     const double K_ref = lbm::SphereArrayDragZickHomsy(c_);
     const double G = 6.0 * M_PI * mu * radius * u_target_ * K_ref / std::pow((double)L, 3);

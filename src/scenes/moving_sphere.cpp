@@ -44,10 +44,8 @@ class MovingSphereScene : public Scene {
 
   PetscErrorCode Run(RunContext &ctx) override {
     PetscFunctionBeginUser;
-    double side, radius;
-    PetscCall(geom::SimpleCubicSide(ctx.comm, 0.5 * d_, c_, &side));
-    L_ = std::max<PetscInt>(4, (PetscInt)std::lround(side));
-    PetscCall(geom::SimpleCubicRadius(ctx.comm, (double)L_, c_, &radius));
+    double radius;
+    PetscCall(geom::SimpleCubicLatticeCell(ctx.comm, d_, c_, 4, &L_, &radius));
     radius_ = radius;
     mu_ = fluid_.rho0 * fluid_.Viscosity();
     const double K_ref = lbm::SphereArrayDragZickHomsy(c_);

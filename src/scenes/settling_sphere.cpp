@@ -47,10 +47,9 @@ class SettlingSphereScene : public Scene {
   PetscErrorCode Run(RunContext &ctx) override {
     PetscFunctionBeginUser;
     // 1. Cell and the weight that gives the target terminal velocity.
-    double side, radius;
-    PetscCall(geom::SimpleCubicSide(ctx.comm, 0.5 * d_, c_, &side));
-    const PetscInt L = std::max<PetscInt>(4, (PetscInt)std::lround(side));
-    PetscCall(geom::SimpleCubicRadius(ctx.comm, (double)L, c_, &radius));
+    double radius;
+    PetscInt L;
+    PetscCall(geom::SimpleCubicLatticeCell(ctx.comm, d_, c_, 4, &L, &radius));
     const double mu = fluid_.rho0 * fluid_.Viscosity(), K = lbm::SphereArrayDragZickHomsy(c_);
     const double V = 4.0 / 3.0 * M_PI * radius * radius * radius, cells = (double)L * L * L;
     // W from the balance with the lattice's own fluid node count (estimated by the sphere volume).

@@ -35,10 +35,9 @@ class SphereArrayScene : public Scene {
   PetscErrorCode Run(RunContext &ctx) override {
     PetscFunctionBeginUser;
     // 1. Cell: the side L is the nearest whole number of nodes; the radius then follows from c.
-    double side, radius;
-    PetscCall(geom::SimpleCubicSide(ctx.comm, 0.5 * d_, c_, &side));
-    const PetscInt L = std::max<PetscInt>(2, (PetscInt)std::lround(side));
-    PetscCall(geom::SimpleCubicRadius(ctx.comm, (double)L, c_, &radius));
+    double radius;
+    PetscInt L;
+    PetscCall(geom::SimpleCubicLatticeCell(ctx.comm, d_, c_, 2, &L, &radius));
     auto build = [&](double c, std::unique_ptr<geom::Assembly> *cell) { return geom::BuildSimpleCubicCell(ctx.comm, (double)L, c, cell); };
     double c_build = c_;
     // The interpolated boundary sees the exact surface; only the staircase needs the volume match.
