@@ -1,7 +1,5 @@
 #include "lbm/kernels.h"
 
-#include <emmintrin.h>
-
 #include <algorithm>
 
 #include "lbm/d3q19.h"
@@ -23,18 +21,8 @@ constexpr bool MomentsSpelledOutMatch() {
 }
 static_assert(MomentsSpelledOutMatch(), "CollideChunk's momentum sums must follow the d3q19.h velocity order");
 
-constexpr int kChunk = 8;  // nodes per chunk: the loops over a chunk vectorise over local arrays
-constexpr int kPrefetch = 32;  // nodes ahead (8 cache lines per stream)
-
-// Stores a chunk row; a full, 16-byte aligned chunk goes out with non-temporal stores, which skip
-// the read-for-ownership of dst and keep the sweep at 19 loads + 19 stores per node.
-__attribute__((always_inline)) inline void StoreRow(double *dst, const double *v, int n) {
-  if (n == kChunk && (reinterpret_cast<std::uintptr_t>(dst) & 15) == 0) {
-    for (int l = 0; l < kChunk; l += 2) _mm_stream_pd(dst + l, _mm_loadu_pd(v + l));
-  } else {
-    for (int l = 0; l < n; ++l) dst[l] = v[l];
-  }
-}
+constexpr int kChunk = 8;      // nodes per chunk: the loops over a chunk vectorise over local arrays
+constexpr int kPrefetch = 32;  // nodes ahead (4 cache lines per stream)
 
 // TRT collision with Guo forcing (Guo, Zheng & Shi 2002; Ginzburg 2008), pairwise over the
 // opposite directions (a, a+1):
@@ -90,66 +78,77 @@ __attribute__((always_inline)) inline void CollideChunk(double f[kQ][kChunk], in
   (void)n;
 }
 
-template <bool kForce>
-__attribute__((always_inline)) inline void Sweep(const double *src, double *dst, std::size_t stride, const std::int64_t offset[kQ], const FluidRun *runs,
-           std::size_t nruns, const CollisionRates &rates) {
+// One AA sweep. A chunk of up to kChunk nodes loads all 19 populations before it stores any: every
+// (slot, location) the sweep writes is read by the same node only, so the update is in place.
+template <bool kForce, bool kOdd>
+__attribute__((always_inline)) inline void Sweep(double *f0, std::size_t stride, const std::int64_t offset[kQ],
+                                                 const FluidRun *runs, std::size_t nruns, const CollisionRates &rates) {
   alignas(64) double f[kQ][kChunk];
+  // Read and write pointers per direction at node 0 (even: slot q and slot q̄ at x; odd: slot q̄ at
+  // x − c_q and slot q at x + c_q).
+  const double *in[kQ];
+  double *out[kQ];
+  for (int q = 0; q < kQ; ++q) {
+    const int o = Opposite(q);
+    in[q] = kOdd ? f0 + o * stride - offset[q] : f0 + q * stride;
+    out[q] = kOdd ? f0 + q * stride + offset[q] : f0 + o * stride;
+  }
   for (std::size_t r = 0; r < nruns; ++r) {
     const std::int64_t base = runs[r].base;
     const std::int64_t len = runs[r].length;
-    std::int64_t i = 0;
-    while (i < len) {
-      // Chunks end on 16-byte boundaries of dst, so full chunks can use streaming stores.
-      std::int64_t n = kChunk;
-      const std::int64_t a = (base + i) & 1;
-      if (a && i == 0) n = 1;
-      n = std::min<std::int64_t>(n, len - i);
+    for (std::int64_t i = 0; i < len; i += kChunk) {
       const std::int64_t at = base + i;
+      const std::int64_t n = std::min<std::int64_t>(kChunk, len - i);
       if (n == kChunk) {
         // Constant trip count: vector loads (a variable count becomes a slow `rep movs`).
         for (int q = 0; q < kQ; ++q) {
-          const double *s = src + q * stride + at - offset[q];
-          // 19 read streams outrun the hardware prefetchers: ask for the lines kPrefetch nodes ahead.
-          __builtin_prefetch(s + kPrefetch, 0, 0);
+          const double *s = in[q] + at;
+          // 19 streams outrun the hardware prefetchers: ask for the lines kPrefetch nodes ahead,
+          // for writing, since the sweep stores into the lines it reads.
+          __builtin_prefetch(s + kPrefetch, 1, 0);
           for (int l = 0; l < kChunk; ++l) f[q][l] = s[l];
         }
       } else {
         for (int q = 0; q < kQ; ++q) {
-          const double *s = src + q * stride + at - offset[q];
+          const double *s = in[q] + at;
           for (int l = 0; l < kChunk; ++l) f[q][l] = s[l < n ? l : 0];
         }
       }
       CollideChunk<kForce>(f, (int)n, rates);
-      for (int q = 0; q < kQ; ++q) StoreRow(dst + q * stride + at, f[q], (int)n);
-      i += n;
+      if (n == kChunk) {
+        for (int q = 0; q < kQ; ++q)
+          for (int l = 0; l < kChunk; ++l) out[q][at + l] = f[q][l];
+      } else {
+        for (int q = 0; q < kQ; ++q)
+          for (int l = 0; l < n; ++l) out[q][at + l] = f[q][l];
+      }
     }
   }
-  _mm_sfence();
 }
 
 // The sweep is compiled for AVX2 + FMA and AVX-512 besides the baseline, picked at load time
 // (GCC function multi-versioning): the collision is arithmetic enough that vector width shows.
 #define LBFE_KERNEL_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-
-LBFE_KERNEL_CLONES void SweepForced(const double *src, double *dst, std::size_t stride, const std::int64_t offset[kQ],
-                                    const FluidRun *runs, std::size_t nruns, const CollisionRates &rates) {
-  Sweep<true>(src, dst, stride, offset, runs, nruns, rates);
-}
-
-LBFE_KERNEL_CLONES void SweepUnforced(const double *src, double *dst, std::size_t stride, const std::int64_t offset[kQ],
-                                      const FluidRun *runs, std::size_t nruns, const CollisionRates &rates) {
-  Sweep<false>(src, dst, stride, offset, runs, nruns, rates);
-}
+#define LBFE_SWEEP(NAME, FORCE, ODD)                                                                       \
+  LBFE_KERNEL_CLONES void NAME(double *f, std::size_t stride, const std::int64_t offset[kQ], const FluidRun *runs, \
+                               std::size_t nruns, const CollisionRates &rates) {                           \
+    Sweep<FORCE, ODD>(f, stride, offset, runs, nruns, rates);                                              \
+  }
+LBFE_SWEEP(SweepEvenForced, true, false)
+LBFE_SWEEP(SweepEvenUnforced, false, false)
+LBFE_SWEEP(SweepOddForced, true, true)
+LBFE_SWEEP(SweepOddUnforced, false, true)
+#undef LBFE_SWEEP
 
 }  // namespace
 
-void StreamCollide(const double *src, double *dst, std::size_t stride, const std::int64_t offset[kQ],
-                   const FluidRun *runs, std::size_t nruns, const CollisionRates &rates) {
+void StreamCollideAA(double *f, std::size_t stride, const std::int64_t offset[kQ], const FluidRun *runs,
+                     std::size_t nruns, const CollisionRates &rates, bool odd) {
   const bool forced = rates.force[0] != 0.0 || rates.force[1] != 0.0 || rates.force[2] != 0.0;
-  if (forced)
-    SweepForced(src, dst, stride, offset, runs, nruns, rates);
+  if (odd)
+    (forced ? SweepOddForced : SweepOddUnforced)(f, stride, offset, runs, nruns, rates);
   else
-    SweepUnforced(src, dst, stride, offset, runs, nruns, rates);
+    (forced ? SweepEvenForced : SweepEvenUnforced)(f, stride, offset, runs, nruns, rates);
 }
 
 }  // namespace lbfe::lbm

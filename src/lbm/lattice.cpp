@@ -34,7 +34,6 @@ PetscErrorCode ReadFluidOptions(OptionsBlock &opts, FluidParams *p) {
 
 LatticeFluid::~LatticeFluid() {
   std::free(f_);
-  std::free(g_);
   if (da1_) (void)DMDestroy(&da1_);
   if (da3_) (void)DMDestroy(&da3_);
 }
@@ -76,18 +75,15 @@ PetscErrorCode LatticeFluid::Setup(MPI_Comm comm, const PetscInt n[3], const boo
   sz_ = size_[2] + 2;
   const std::size_t cells = (std::size_t)(sx_ * sy_ * sz_);
   stride_ = (cells + 7) / 8 * 8;
-  // 2 MB-aligned and advised as huge pages: the sweep walks 38 streams at once, which with 4 KB
+  // 2 MB-aligned and advised as huge pages: the sweep walks 19 streams at once, which with 4 KB
   // pages misses the TLB every few nodes.
   constexpr std::size_t kHuge = 2u << 20;
   const std::size_t bytes = (kQ * stride_ * sizeof(double) + kHuge - 1) / kHuge * kHuge;
   f_ = static_cast<double *>(std::aligned_alloc(kHuge, bytes));
-  g_ = static_cast<double *>(std::aligned_alloc(kHuge, bytes));
   if (f_) (void)madvise(f_, bytes, MADV_HUGEPAGE);
-  if (g_) (void)madvise(g_, bytes, MADV_HUGEPAGE);
-  PetscCheck(f_ && g_, PETSC_COMM_SELF, PETSC_ERR_MEM, "Cannot allocate %.3g GB for the lattice populations",
-             2.0 * bytes / 1e9);
+  PetscCheck(f_, PETSC_COMM_SELF, PETSC_ERR_MEM,
+             "Cannot allocate %.3g GB for the lattice populations; use fewer nodes per rank (more ranks)", bytes / 1e9);
   std::memset(f_, 0, bytes);
-  std::memset(g_, 0, bytes);
   PetscCall(SetSolid(SolidFunction(), 0));
   const double zero[3] = {0, 0, 0};
   PetscCall(Initialise(params.rho0, zero));
@@ -228,28 +224,32 @@ void LatticeFluid::BuildRuns() {
 
 PetscErrorCode LatticeFluid::Initialise(double rho, const double u[3]) {
   PetscFunctionBeginUser;
+  // Every slot of every node, halo included, holds f_q^eq: the same state in either AA layout.
   const std::size_t cells = (std::size_t)(sx_ * sy_ * sz_);
-  for (int q = 0; q < kQ; ++q) {
-    const double feq = Equilibrium(q, rho, u);
-    std::fill(Slot(q), Slot(q) + cells, feq);
-    std::fill(g_ + q * stride_, g_ + q * stride_ + cells, feq);
-  }
+  for (int q = 0; q < kQ; ++q) std::fill(Slot(q), Slot(q) + cells, Equilibrium(q, rho, u));
+  swapped_ = false;
   step_ = 0;
   PetscFunctionReturn(0);
 }
 
-// Pull scheme: the halo plane on the low side of axis d needs the populations with c_d = +1 from
-// the low neighbour's last owned plane, and the high halo those with c_d = −1. Axes go in turn,
-// each over the halo rows the previous axes have filled, so edge and corner halos arrive too.
-PetscErrorCode LatticeFluid::Exchange() {
+// The AA halo: on the low side of axis d, the slots with c_d = −1 of layer 0 pair with the low
+// neighbour's last layer; on the high side, the slots with c_d = +1 of layer n_d + 1 with the high
+// neighbour's layer 1.
+//   pull (before an odd sweep): the halo receives the neighbours' f_i* that the sweep streams in;
+//     axes go in turn, each over the halo rows the axes before have filled (edges, corners arrive).
+//   push (before an even sweep): what the odd sweep streamed into the halo goes to the owners'
+//     boundary layers; axes in turn, each over the halo rows of the axes after it, so a population
+//     leaving through an edge travels on to the diagonal neighbour in the next axis' pass.
+// Each (slot, location) has exactly one writer in a sweep, so the exchange only copies.
+PetscErrorCode LatticeFluid::Exchange(bool push) {
   PetscFunctionBeginUser;
   const std::int64_t ext[3][2] = {{1, size_[0] + 1}, {1, size_[1] + 1}, {1, size_[2] + 1}};
   for (int d = 0; d < 3; ++d) {
     if (nbr_[d][0] == MPI_PROC_NULL && nbr_[d][1] == MPI_PROC_NULL) continue;
     const int a = (d + 1) % 3, b = (d + 2) % 3;
-    // Axes exchanged before d include their halo rows.
-    const std::int64_t alo = a < d ? 0 : ext[a][0], ahi = a < d ? ext[a][1] + 1 : ext[a][1];
-    const std::int64_t blo = b < d ? 0 : ext[b][0], bhi = b < d ? ext[b][1] + 1 : ext[b][1];
+    auto with_halo = [&](int e) { return push ? e > d : e < d; };
+    const std::int64_t alo = with_halo(a) ? 0 : ext[a][0], ahi = with_halo(a) ? ext[a][1] + 1 : ext[a][1];
+    const std::int64_t blo = with_halo(b) ? 0 : ext[b][0], bhi = with_halo(b) ? ext[b][1] + 1 : ext[b][1];
     const std::int64_t plane = (ahi - alo) * (bhi - blo);
     const std::int64_t sd[3] = {1, sx_, sx_ * sy_};
     int up[5], down[5], nu = 0, nd = 0;
@@ -277,8 +277,15 @@ PetscErrorCode LatticeFluid::Exchange() {
           for (std::int64_t ja = alo; ja < ahi; ++ja) s[layer * sd[d] + ja * sd[a] + jb * sd[b]] = buf[m++] + add;
       }
     };
-    pack(sendbuf_.data(), size_[d], up);            // to the high neighbour's low halo
-    pack(sendbuf_.data() + count, 1, down);         // to the low neighbour's high halo
+    const std::int64_t last = size_[d];
+    // to the high neighbour, to the low neighbour; from the low neighbour, from the high neighbour
+    if (push) {
+      pack(sendbuf_.data(), last + 1, up);
+      pack(sendbuf_.data() + count, 0, down);
+    } else {
+      pack(sendbuf_.data(), last, down);
+      pack(sendbuf_.data() + count, 1, up);
+    }
     MPI_Request req[4];
     const int tag_up = 700 + 2 * d, tag_down = 701 + 2 * d;
     PetscCallMPI(MPI_Irecv(recvbuf_.data(), (int)count, MPI_DOUBLE, nbr_[d][0], tag_up, comm_, &req[0]));
@@ -291,29 +298,31 @@ PetscErrorCode LatticeFluid::Exchange() {
     const bool jump = params_.pressure_axis == d;
     const double in = jump && start_[d] == 0 ? params_.pressure_drop : 0.0;
     const double out = jump && start_[d] + size_[d] == n_[d] ? -params_.pressure_drop : 0.0;
-    if (nbr_[d][0] != MPI_PROC_NULL) unpack(recvbuf_.data(), 0, up, in);
-    if (nbr_[d][1] != MPI_PROC_NULL) unpack(recvbuf_.data() + count, size_[d] + 1, down, out);
+    if (nbr_[d][0] != MPI_PROC_NULL) unpack(recvbuf_.data(), push ? 1 : 0, push ? up : down, in);
+    if (nbr_[d][1] != MPI_PROC_NULL) unpack(recvbuf_.data() + count, push ? last : last + 1, push ? down : up, out);
   }
   PetscFunctionReturn(0);
 }
 
-// Half-way bounce-back written into the slot the pull reads: the node beyond the link holds, in
-// direction b̄, what x sent along b (Ladd 1994); a moving wall subtracts 2 w_b ρ₀ (c_b·u_b)/c_s²
-// (Aidun, Lu & Ding 1998). Momentum exchange: the solid receives (f_b* + f_b̄) c_b, i.e.
-// [2 f_b* − correction] c_b. Interpolated links (Bouzidi et al. 2001, linear):
+// Half-way bounce-back written where the next sweep reads: x receives in direction b̄ what it sent
+// along b (Ladd 1994); a moving wall subtracts 2 w_b ρ₀ (c_b·u_b)/c_s² (Aidun, Lu & Ding 1998).
+// Momentum exchange: the solid receives (f_b* + f_b̄) c_b, i.e. [2 f_b* − correction] c_b.
+// Interpolated links (Bouzidi et al. 2001, linear):
 //   q < 1/2:  f_b̄(x) = 2q f_b*(x) + (1 − 2q) f_b*(x − c_b)
 //   q ≥ 1/2:  f_b̄(x) = f_b*(x)/(2q) + (2q − 1)/(2q) f_b̄*(x)
+// Post() and Incoming() hide the AA layout: the location written is the solid node's, which no fluid
+// node reads as its own post-collision population.
 void LatticeFluid::BounceBack() {
   std::fill(body_ft_.begin(), body_ft_.end(), 0.0);
   for (const auto &L : links_) {
-    const double fb = Slot(L.dir)[L.src];
+    const double fb = Post(L.dir, L.src);
     const int back = Opposite(L.dir);
     double reflected = fb;
     if (L.behind >= 0)
-      reflected = 2 * L.q * fb + (1 - 2 * L.q) * Slot(L.dir)[L.behind];
+      reflected = 2 * L.q * fb + (1 - 2 * L.q) * Post(L.dir, L.behind);
     else if (L.q != 0.5)
-      reflected = fb / (2 * L.q) + (2 * L.q - 1) / (2 * L.q) * Slot(back)[L.src];
-    Slot(back)[L.dst] = reflected;
+      reflected = fb / (2 * L.q) + (2 * L.q - 1) / (2 * L.q) * Post(back, L.src);
+    Incoming(back, L.src) = reflected;
     if (L.body < 0) continue;
     double *ft = &body_ft_[6 * (std::size_t)L.body];
     const double m = fb + reflected;
@@ -327,8 +336,8 @@ void LatticeFluid::BounceBack() {
   }
   for (std::size_t m = 0; m < moving_.size(); ++m) {
     const auto &L = moving_[m];
-    const double fb = Slot(L.dir)[L.src];
-    Slot(Opposite(L.dir))[L.dst] = fb - L.correction;
+    const double fb = Post(L.dir, L.src);
+    Incoming(Opposite(L.dir), L.src) = fb - L.correction;
     const double s = 2 * fb - L.correction;
     moving_force_[m] = {s * kC[L.dir][0], s * kC[L.dir][1], s * kC[L.dir][2]};
   }
@@ -338,7 +347,9 @@ PetscErrorCode LatticeFluid::Step() {
   PetscFunctionBeginUser;
   if (nodes_changed_) BuildRuns();
   DropCoveredLinks();
-  PetscCall(Exchange());
+  // The odd sweep follows an even one (swapped layout) and streams from the halo: pull. The even
+  // sweep is local, but what the last odd sweep streamed into the halo must reach its owners: push.
+  PetscCall(Exchange(/*push=*/!swapped_));
   BounceBack();
   CollisionRates rates;
   rates.omega_plus = 1.0 / params_.tau;
@@ -348,8 +359,8 @@ PetscErrorCode LatticeFluid::Step() {
   for (int d = 0; d < 3; ++d) rates.force[d] = params_.force[d];
   std::int64_t off[kQ];
   for (int q = 0; q < kQ; ++q) off[q] = Offset(q);
-  StreamCollide(f_, g_, stride_, off, runs_.data(), runs_.size(), rates);
-  std::swap(f_, g_);
+  StreamCollideAA(f_, stride_, off, runs_.data(), runs_.size(), rates, /*odd=*/swapped_);
+  swapped_ = !swapped_;
   ++step_;
   if (params_.check_interval > 0 && step_ % params_.check_interval == 0) PetscCall(CheckStability());
   PetscFunctionReturn(0);
@@ -366,13 +377,13 @@ NodeType LatticeFluid::TypeAt(PetscInt i, PetscInt j, PetscInt k) const {
 
 void LatticeFluid::Populations(PetscInt i, PetscInt j, PetscInt k, double f[kQ]) const {
   const std::int64_t c = Local(i, j, k);
-  for (int q = 0; q < kQ; ++q) f[q] = Slot(q)[c];
+  for (int q = 0; q < kQ; ++q) f[q] = Post(q, c);
 }
 
 void LatticeFluid::MacroscopicAt(std::int64_t c, double *rho, double u[3]) const {
   double s = 0, j[3] = {0, 0, 0};
   for (int q = 0; q < kQ; ++q) {
-    const double v = Slot(q)[c];
+    const double v = Post(q, c);
     s += v;
     for (int d = 0; d < 3; ++d) j[d] += kC[q][d] * v;
   }
@@ -546,7 +557,7 @@ PetscErrorCode LatticeFluid::CoverNode(const std::array<PetscInt, 3> &ijk, doubl
   for (int d = 0; d < 3; ++d) momentum[d] = 0.0;
   if (type_[c] != kFluid) PetscFunctionReturn(0);
   for (int q = 0; q < kQ; ++q)
-    for (int d = 0; d < 3; ++d) momentum[d] += kC[q][d] * Slot(q)[c];
+    for (int d = 0; d < 3; ++d) momentum[d] += kC[q][d] * Post(q, c);
   type_[c] = kCovered;
   links_stale_ = true;
   nodes_changed_ = true;
@@ -598,7 +609,7 @@ PetscErrorCode LatticeFluid::UncoverNode(const std::array<PetscInt, 3> &ijk, con
     ++count;
   }
   *rho_bar = count ? sum / count : params_.rho0;
-  for (int q = 0; q < kQ; ++q) Slot(q)[c] = Equilibrium(q, *rho_bar, u_s);
+  for (int q = 0; q < kQ; ++q) Post(q, c) = Equilibrium(q, *rho_bar, u_s);
   DropCoveredLinks();
   type_[c] = kFluid;
   AddStaticLinks(c);
@@ -708,7 +719,7 @@ PetscErrorCode LatticeFluid::UncoverNodes(const std::vector<std::array<PetscInt,
   DropCoveredLinks();
   for (std::size_t m = 0; m < nodes.size(); ++m) {
     const std::int64_t c = Local(nodes[m][0], nodes[m][1], nodes[m][2]);
-    for (int q = 0; q < kQ; ++q) Slot(q)[c] = Equilibrium(q, (*rho_bar)[m], u_s[m].data());
+    for (int q = 0; q < kQ; ++q) Post(q, c) = Equilibrium(q, (*rho_bar)[m], u_s[m].data());
     type_[c] = kFluid;
   }
   for (const auto &ijk : nodes) AddStaticLinks(Local(ijk[0], ijk[1], ijk[2]));
@@ -761,7 +772,7 @@ PetscErrorCode LatticeFluid::WriteFields(StructuredFieldWriter &writer, PetscInt
 }
 
 std::size_t LatticeFluid::MemoryBytes() const {
-  return 2 * kQ * stride_ * sizeof(double) + type_.size() + body_.size() * sizeof(int) +
+  return kQ * stride_ * sizeof(double) + type_.size() + body_.size() * sizeof(int) +
          links_.size() * sizeof(StaticLink) + runs_.size() * sizeof(FluidRun) + moving_.size() * sizeof(MovingLink);
 }
 

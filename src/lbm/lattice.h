@@ -2,10 +2,13 @@
 // half-way bounce-back on static solids and walls, moving-wall links for coupling, a periodic
 // pressure jump for pressure-driven flow), with its stability checks and field output.
 //
-// Storage: two SoA arrays of post-collision populations over the owned block plus one halo layer;
-// a step is halo exchange (only the populations that cross each face), bounce-back on the compact
-// link lists (written into the halo/solid slots the pull will read), then one fused pull-stream +
-// collide sweep over compact runs of fluid nodes (kernels.h). The node convention is that of
+// Storage: one SoA array of populations over the owned block plus one halo layer, updated in place
+// by alternating AA sweeps (kernels.h), so f_i*(x) lies in slot ī at x after an even step and in slot
+// i at x + c_i after an odd one (Post()). A step is a halo exchange of only the populations that cross
+// each face (before an odd sweep the halo pulls the neighbours' outgoing populations; before an even
+// one it pushes what the odd sweep wrote there back to their owners), bounce-back on the compact link
+// lists (written where the next sweep reads), then one fused stream + collide sweep over compact runs
+// of fluid nodes. The node convention is that of
 // src/geometry/shapes.h: node (i,j,k) at (i+1/2, j+1/2, k+1/2); walls of a walled axis lie at 0 and n.
 #pragma once
 
@@ -161,7 +164,8 @@ class LatticeFluid {
   void BuildRuns();
   void AddStaticLinks(std::int64_t src);
   WallFraction wall_fraction_;
-  PetscErrorCode Exchange();
+  // push: send the halo to the nodes' owners (before an even sweep); else fill it from them.
+  PetscErrorCode Exchange(bool push);
   // ρ of the fluid nodes on the owned block's faces into the halo of *rho (−1: not fluid).
   PetscErrorCode ExchangeDensity(std::vector<double> *rho) const;
   void DropCoveredLinks();
@@ -172,6 +176,11 @@ class LatticeFluid {
   PetscErrorCode BodyForceTorque(int body, double ft[6]) const;
   double *Slot(int q) { return f_ + (std::size_t)q * stride_; }
   const double *Slot(int q) const { return f_ + (std::size_t)q * stride_; }
+  // f_q*(c), the post-collision population of owned node c along c_q, where the AA layout holds it now.
+  double &Post(int q, std::int64_t c) { return swapped_ ? Slot(Opposite(q))[c] : Slot(q)[c + Offset(q)]; }
+  double Post(int q, std::int64_t c) const { return swapped_ ? Slot(Opposite(q))[c] : Slot(q)[c + Offset(q)]; }
+  // Where the next sweep reads f_q(c), the population arriving at c along c_q.
+  double &Incoming(int q, std::int64_t c) { return swapped_ ? Slot(Opposite(q))[c - Offset(q)] : Slot(q)[c]; }
 
   MPI_Comm comm_ = MPI_COMM_NULL;
   DM da1_ = nullptr, da3_ = nullptr;
@@ -181,7 +190,8 @@ class LatticeFluid {
   PetscMPIInt nbr_[3][2] = {{-1, -1}, {-1, -1}, {-1, -1}};  // face neighbours (−1: wall)
   std::int64_t sx_ = 0, sy_ = 0, sz_ = 0;
   std::size_t stride_ = 0;                  // doubles per population (padded)
-  double *f_ = nullptr, *g_ = nullptr;      // current (post-collision) and next arrays
+  double *f_ = nullptr;                     // populations, kQ slots of stride_ doubles (AA layout)
+  bool swapped_ = false;                    // after an even sweep (slot ī at x), else natural
   std::vector<std::uint8_t> type_;          // per local node, halo included
   std::vector<int> body_;                   // static body id per local node (−1: none)
   std::vector<FluidRun> runs_;
