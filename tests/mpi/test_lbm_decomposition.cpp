@@ -21,6 +21,33 @@ int Body(PetscInt i, PetscInt j, PetscInt k) {
   return -1;
 }
 
+double Compare(const LatticeFluid &par, const LatticeFluid &ser, const PetscInt n[3], const PetscInt procs[3]) {
+  PetscInt start[3], size[3];
+  par.Ownership(start, size);
+  for (int d = 0; d < 3; ++d) {
+    if (procs[d] == 1) EXPECT_EQ(size[d], n[d]) << "axis " << d << " must not be split";
+    else EXPECT_LT(size[d], n[d]) << "axis " << d << " must be split";
+  }
+  double diff = 0.0, umax = 0.0;
+  for (PetscInt k = start[2]; k < start[2] + size[2]; ++k)
+    for (PetscInt j = start[1]; j < start[1] + size[1]; ++j)
+      for (PetscInt i = start[0]; i < start[0] + size[0]; ++i) {
+        EXPECT_EQ(par.TypeAt(i, j, k), ser.TypeAt(i, j, k));
+        if (par.TypeAt(i, j, k) != kFluid) continue;
+        double a[kQ], b[kQ];
+        par.Populations(i, j, k, a);
+        ser.Populations(i, j, k, b);
+        for (int q = 0; q < kQ; ++q) diff = std::max(diff, std::fabs(a[q] - b[q]));
+        double rho, u[3];
+        ser.Macroscopic(i, j, k, &rho, u);
+        umax = std::max(umax, std::fabs(u[0]));
+      }
+  EXPECT_GT(umax, 1e-4) << "the flow must have developed for the comparison to mean anything";
+  double global;
+  MPI_Allreduce(&diff, &global, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+  return global;
+}
+
 double MaxDifference(const PetscInt procs[3], bool pressure, Collision collision,
                      StaticBoundary boundary = StaticBoundary::HalfWay) {
   const PetscInt n[3] = {16, 12, 10};
@@ -49,33 +76,15 @@ double MaxDifference(const PetscInt procs[3], bool pressure, Collision collision
     EXPECT_EQ(par.SetSolid(a), 0);
     EXPECT_EQ(ser.SetSolid(a), 0);
   }
-  for (int s = 0; s < 120; ++s) {
-    EXPECT_EQ(par.Step(), 0);
-    EXPECT_EQ(ser.Step(), 0);
+  // Compared after an even and after an odd number of steps: the two AA layouts (lattice.h).
+  double global = 0.0;
+  for (int steps : {120, 1}) {
+    for (int s = 0; s < steps; ++s) {
+      EXPECT_EQ(par.Step(), 0);
+      EXPECT_EQ(ser.Step(), 0);
+    }
+    global = std::max(global, Compare(par, ser, n, procs));
   }
-  PetscInt start[3], size[3];
-  par.Ownership(start, size);
-  for (int d = 0; d < 3; ++d) {
-    if (procs[d] == 1) EXPECT_EQ(size[d], n[d]) << "axis " << d << " must not be split";
-    else EXPECT_LT(size[d], n[d]) << "axis " << d << " must be split";
-  }
-  double diff = 0.0, umax = 0.0;
-  for (PetscInt k = start[2]; k < start[2] + size[2]; ++k)
-    for (PetscInt j = start[1]; j < start[1] + size[1]; ++j)
-      for (PetscInt i = start[0]; i < start[0] + size[0]; ++i) {
-        EXPECT_EQ(par.TypeAt(i, j, k), ser.TypeAt(i, j, k));
-        if (par.TypeAt(i, j, k) != kFluid) continue;
-        double a[kQ], b[kQ];
-        par.Populations(i, j, k, a);
-        ser.Populations(i, j, k, b);
-        for (int q = 0; q < kQ; ++q) diff = std::max(diff, std::fabs(a[q] - b[q]));
-        double rho, u[3];
-        ser.Macroscopic(i, j, k, &rho, u);
-        umax = std::max(umax, std::fabs(u[0]));
-      }
-  EXPECT_GT(umax, 1e-4) << "the flow must have developed for the comparison to mean anything";
-  double global;
-  MPI_Allreduce(&diff, &global, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
   return global;
 }
 
