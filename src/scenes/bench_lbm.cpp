@@ -2,7 +2,10 @@
 // (a[i] = b[i] + s c[i] over arrays far larger than the caches) measured in the same run on every
 // rank at once, so the figure roofline_fraction = mlups × bytes_per_update / triad bandwidth is a
 // ratio that holds on any machine. bytes_per_update is the kernel's traffic model: 19 loads and
-// 19 non-temporal stores of doubles per node (304 B).
+// 19 stores of doubles per node (304 B; the in-place AA sweep stores into lines it has just read).
+// On a shared machine both measurements swing, so each is taken several times and the best is the
+// figure, as STREAM itself reports: the steps run in -blocks timed blocks (mlups from the fastest,
+// mlups_median beside it), and the triad runs before and after them.
 //   lbfe -scene bench-lbm -n 128 -steps 100
 #include <algorithm>
 #include <cmath>
@@ -56,10 +59,13 @@ class BenchLbmScene : public Scene {
     OptionsBlock opts(ctx.comm, "bench-lbm: kernel throughput against the STREAM triad", &ctx.summary.Options());
     PetscCall(opts.Begin());
     PetscCall(opts.Int("-n", "nodes per axis of the periodic box", &n_, 4));
-    PetscCall(opts.Int("-steps", "timed steps (after 5 warm-up steps)", &steps_, 1));
+    PetscCall(opts.Int("-steps", "timed steps (after 6 warm-up steps)", &steps_, 1));
+    PetscCall(opts.Int("-blocks", "timed blocks the steps are split into (mlups: the fastest block)", &blocks_, 1));
     PetscCall(opts.Real("-triad_mb", "megabytes per STREAM array on each rank", &triad_mb_, 1.0));
     PetscCall(lbm::ReadFluidOptions(opts, &params_));
     PetscCall(opts.End());
+    PetscCheck(blocks_ <= steps_, ctx.comm, PETSC_ERR_ARG_OUTOFRANGE,
+               "-blocks %" PetscInt_FMT " exceeds -steps %" PetscInt_FMT ": give at least one step per block", blocks_, steps_);
     PetscFunctionReturn(0);
   }
 
@@ -76,30 +82,47 @@ class BenchLbmScene : public Scene {
       PetscCall(lf.Initialise(1.0, u0));
     }
     PetscCall(ctx.CheckOptionsUsed());
-    double seconds, cpu;
+    const std::size_t triad_elements = (std::size_t)(triad_mb_ * 1e6 / 8);
+    double bandwidth_before, bandwidth_after;
+    PetscCall(TriadBandwidth(ctx.comm, triad_elements, 10, &bandwidth_before));
+    double seconds = 0.0, cpu = 0.0;
+    std::vector<double> block_mlups;
+    const double cells = (double)n_ * n_ * n_;
     {
       ScopedTimer t(ctx.timers, Module::LBM);
-      for (int s = 0; s < 5; ++s) PetscCall(lf.Step());
-      PetscCallMPI(MPI_Barrier(ctx.comm));
-      const double t0 = MPI_Wtime(), c0 = CpuSeconds();
-      for (PetscInt s = 0; s < steps_; ++s) PetscCall(lf.Step());
-      cpu = CpuSeconds() - c0;
-      PetscCallMPI(MPI_Barrier(ctx.comm));
-      seconds = MPI_Wtime() - t0;
+      for (int s = 0; s < 6; ++s) PetscCall(lf.Step());  // even: the blocks start in the same AA layout
+      for (PetscInt b = 0; b < blocks_; ++b) {
+        const PetscInt steps = steps_ / blocks_ + (b < steps_ % blocks_ ? 1 : 0);
+        PetscCallMPI(MPI_Barrier(ctx.comm));
+        const double t0 = MPI_Wtime(), c0 = CpuSeconds();
+        for (PetscInt s = 0; s < steps; ++s) PetscCall(lf.Step());
+        cpu += CpuSeconds() - c0;
+        PetscCallMPI(MPI_Barrier(ctx.comm));
+        const double dt = MPI_Wtime() - t0;
+        seconds += dt;
+        block_mlups.push_back(cells * steps / dt / 1e6);
+      }
     }
     PetscCall(lf.CheckStability());
-    double bandwidth;
-    PetscCall(TriadBandwidth(ctx.comm, (std::size_t)(triad_mb_ * 1e6 / 8), 10, &bandwidth));
-    const double cells = (double)n_ * n_ * n_;
-    const double mlups = cells * steps_ / seconds / 1e6;
+    PetscCall(TriadBandwidth(ctx.comm, triad_elements, 10, &bandwidth_after));
+    const double bandwidth = std::max(bandwidth_before, bandwidth_after);
+    std::sort(block_mlups.begin(), block_mlups.end());
+    const double mlups = block_mlups.back();
+    const std::size_t nb = block_mlups.size();
+    const double median = nb % 2 ? block_mlups[nb / 2] : 0.5 * (block_mlups[nb / 2 - 1] + block_mlups[nb / 2]);
     const double bytes = lbm::kBytesPerUpdate;
     std::size_t mem = lf.MemoryBytes(), total;
     PetscCallMPI(MPI_Allreduce(&mem, &total, 1, MPI_UNSIGNED_LONG, MPI_SUM, ctx.comm));
     ctx.summary.Figure("mlups", mlups);
+    ctx.summary.Figure("mlups_median", median);
+    ctx.summary.Figure("mlups_mean", cells * steps_ / seconds / 1e6);
+    ctx.summary.Figure("triad_before_gbs", bandwidth_before / 1e9);
+    ctx.summary.Figure("triad_after_gbs", bandwidth_after / 1e9);
     ctx.summary.Figure("bytes_per_update", bytes);
     ctx.summary.Figure("triad_bandwidth_gbs", bandwidth / 1e9);
     ctx.summary.Figure("roofline_mlups", bandwidth / bytes / 1e6);
     ctx.summary.Figure("roofline_fraction", mlups * 1e6 * bytes / bandwidth);
+    ctx.summary.Figure("roofline_fraction_median", median * 1e6 * bytes / bandwidth);
     ctx.summary.Figure("memory_bytes_per_cell", (double)total / cells);
     ctx.summary.Figure("seconds", seconds);
     // On a shared machine the wall clock includes time other processes held the cores; the CPU
@@ -112,7 +135,7 @@ class BenchLbmScene : public Scene {
   }
 
  private:
-  PetscInt n_ = 64, steps_ = 50;
+  PetscInt n_ = 64, steps_ = 60, blocks_ = 6;
   double triad_mb_ = 400.0;
   lbm::FluidParams params_;
 };
