@@ -99,6 +99,7 @@ PetscErrorCode LatticeFluid::BuildNeighbours() {
                         nullptr, nullptr, nullptr));
   PetscCall(DMDAGetOwnershipRanges(da1_, &l[0], &l[1], &l[2]));
   PetscCallMPI(MPI_Comm_rank(comm_, &rank));
+  rank_ = rank;
   // DMDA ranks are ordered x fastest: rank = px + m0 (py + m1 pz).
   PetscInt p[3] = {rank % m[0], (rank / m[0]) % m[1], rank / (m[0] * m[1])};
   for (int d = 0; d < 3; ++d) {
@@ -278,6 +279,34 @@ PetscErrorCode LatticeFluid::Exchange(bool push) {
       }
     };
     const std::int64_t last = size_[d];
+    // Periodic pressure jump (a density step across the periodic boundary, Zhang & Kwok 2006):
+    // populations entering at the inlet gain w_i Δρ, those re-entering at the outlet lose it.
+    const bool jump = params_.pressure_axis == d;
+    const double in = jump && start_[d] == 0 ? params_.pressure_drop : 0.0;
+    const double out = jump && start_[d] + size_[d] == n_[d] ? -params_.pressure_drop : 0.0;
+    if (nbr_[d][0] == rank_ && nbr_[d][1] == rank_) {
+      // This rank is its own neighbour (a periodic axis it does not share): copy in place, without
+      // buffers or messages; what it would send up arrives at its low side and vice versa.
+      auto copy = [&](std::int64_t from, std::int64_t to, const int *qs, double shift) {
+        for (int t = 0; t < 5; ++t) {
+          double *s = Slot(qs[t]);
+          const double add = shift * kW[qs[t]];
+          for (std::int64_t jb = blo; jb < bhi; ++jb)
+            for (std::int64_t ja = alo; ja < ahi; ++ja) {
+              const std::int64_t c = ja * sd[a] + jb * sd[b];
+              s[to * sd[d] + c] = s[from * sd[d] + c] + add;
+            }
+        }
+      };
+      if (push) {
+        copy(last + 1, 1, up, in);
+        copy(0, last, down, out);
+      } else {
+        copy(last, 0, down, in);
+        copy(1, last + 1, up, out);
+      }
+      continue;
+    }
     // to the high neighbour, to the low neighbour; from the low neighbour, from the high neighbour
     if (push) {
       pack(sendbuf_.data(), last + 1, up);
@@ -293,11 +322,6 @@ PetscErrorCode LatticeFluid::Exchange(bool push) {
     PetscCallMPI(MPI_Isend(sendbuf_.data(), (int)count, MPI_DOUBLE, nbr_[d][1], tag_up, comm_, &req[2]));
     PetscCallMPI(MPI_Isend(sendbuf_.data() + count, (int)count, MPI_DOUBLE, nbr_[d][0], tag_down, comm_, &req[3]));
     PetscCallMPI(MPI_Waitall(4, req, MPI_STATUSES_IGNORE));
-    // Periodic pressure jump (a density step across the periodic boundary, Zhang & Kwok 2006):
-    // populations entering at the inlet gain w_i Δρ, those re-entering at the outlet lose it.
-    const bool jump = params_.pressure_axis == d;
-    const double in = jump && start_[d] == 0 ? params_.pressure_drop : 0.0;
-    const double out = jump && start_[d] + size_[d] == n_[d] ? -params_.pressure_drop : 0.0;
     if (nbr_[d][0] != MPI_PROC_NULL) unpack(recvbuf_.data(), push ? 1 : 0, push ? up : down, in);
     if (nbr_[d][1] != MPI_PROC_NULL) unpack(recvbuf_.data() + count, push ? last : last + 1, push ? down : up, out);
   }

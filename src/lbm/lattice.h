@@ -188,6 +188,7 @@ class LatticeFluid {
   PetscInt n_[3] = {0, 0, 0}, start_[3] = {0, 0, 0}, size_[3] = {0, 0, 0};
   bool periodic_[3] = {true, true, true};
   PetscMPIInt nbr_[3][2] = {{-1, -1}, {-1, -1}, {-1, -1}};  // face neighbours (−1: wall)
+  PetscMPIInt rank_ = 0;
   std::int64_t sx_ = 0, sy_ = 0, sz_ = 0;
   std::size_t stride_ = 0;                  // doubles per population (padded)
   double *f_ = nullptr;                     // populations, kQ slots of stride_ doubles (AA layout)
