@@ -73,16 +73,20 @@ PetscErrorCode CoupledSolid::Step() {
   // 2. Averaged forces to the ranks holding the vertices, in newtons, for the next solid step.
   {
     ScopedTimer t(*timers_, Module::Coupling);
+    const double t0 = MPI_Wtime();
     PetscCall(coupling_.TotalForce(&last_force_));
     std::vector<PetscInt> ids;
     std::vector<Vec3> f;
+    const double t1 = MPI_Wtime();  // ReturnForces times itself
     PetscCall(coupling_.ReturnForces(&ids, &f));
+    const double t2 = MPI_Wtime();
     std::vector<double> newton(3 * f.size());
     for (size_t j = 0; j < f.size(); ++j)
       for (int a = 0; a < 3; ++a) newton[3 * j + a] = place_.units.Force(f[j][a]);
     PetscCall(surface_->AddNodalForces(ids, newton));
     if (accumulate_)
       PetscCall(VecSetValuesBlocked(accumulate_, (PetscInt)ids.size(), ids.data(), newton.data(), ADD_VALUES));
+    coupling_.AddStageSeconds(CouplingStage::ReturnForces, (t1 - t0) + (MPI_Wtime() - t2));
   }
   // 3. Newmark step; the surface's new X + u and v.
   {
@@ -92,9 +96,10 @@ PetscErrorCode CoupledSolid::Step() {
   }
   // 4. Move the surface on the lattice: re-flag, cover/uncover, links at u_b(t_{n+1}).
   ScopedTimer t(*timers_, Module::Coupling);
-  SourceSurface mine;
-  PetscCall(SourceFromSolid(*surface_, place_, &mine));
-  PetscCall(coupling_.Move(mine));
+  const double t0 = MPI_Wtime();
+  PetscCall(SourceFromSolid(*surface_, place_, &mine_));
+  coupling_.AddStageSeconds(CouplingStage::Source, MPI_Wtime() - t0);
+  PetscCall(coupling_.Move(mine_));
   PetscFunctionReturn(0);
 }
 

@@ -46,6 +46,7 @@ class CoupledSolid {
   Timers *timers_ = nullptr;
   MeshPlacement place_;
   LatticeCoupling coupling_;
+  SourceSurface mine_;  // kept between steps: no allocation per step
   Vec3 last_force_{0, 0, 0};
   Vec accumulate_ = nullptr;
   double mean_edge_ = 0;

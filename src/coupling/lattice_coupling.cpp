@@ -15,7 +15,38 @@ constexpr bool SameVelocities() {
       if (kVelocity[i][a] != lbm::kC[i][a]) return false;
   return true;
 }
+// Adds the wall-clock time of its scope to one stage.
+class StageTimer {
+ public:
+  StageTimer(CouplingSeconds &s, CouplingStage stage) : s_(s), i_(static_cast<int>(stage)), t0_(MPI_Wtime()) {}
+  ~StageTimer() { s_[i_] += MPI_Wtime() - t0_; }
+  StageTimer(const StageTimer &) = delete;
+  StageTimer &operator=(const StageTimer &) = delete;
+
+ private:
+  CouplingSeconds &s_;
+  int i_;
+  double t0_;
+};
 }  // namespace
+
+const char *CouplingStageName(CouplingStage s) {
+  static const char *names[kCouplingStages] = {"source",   "motion",    "route",       "place",
+                                               "classify", "links",     "cover",       "uncover",
+                                               "set_links", "link_forces", "return_forces"};
+  return names[static_cast<int>(s)];
+}
+
+PetscErrorCode LatticeCoupling::StageSeconds(CouplingSeconds *out) const {
+  PetscFunctionBeginUser;
+  CouplingSeconds mine = seconds_;
+  const auto &l = lattice_.Seconds();
+  mine[static_cast<int>(CouplingStage::Place)] += l.place;
+  mine[static_cast<int>(CouplingStage::Classify)] += l.classify;
+  mine[static_cast<int>(CouplingStage::Links)] += l.links;
+  PetscCallMPI(MPI_Allreduce(mine.data(), out->data(), kCouplingStages, MPI_DOUBLE, MPI_MAX, fluid_->Comm()));
+  PetscFunctionReturn(0);
+}
 
 PetscErrorCode ReadCouplingOptions(OptionsBlock &opts, CouplingParameters *p) {
   PetscFunctionBeginUser;
@@ -54,6 +85,7 @@ PetscErrorCode LatticeCoupling::Setup(lbm::LatticeFluid &fluid, const std::array
 
 PetscErrorCode LatticeCoupling::SetLinks() {
   PetscFunctionBeginUser;
+  StageTimer timer(seconds_, CouplingStage::SetLinks);
   const auto &links = lattice_.Links();
   std::vector<Vec3> ub;
   LinkVelocities(local_, links, &ub);
@@ -92,6 +124,7 @@ PetscErrorCode LatticeCoupling::Start(const SourceSurface &mine) {
 
 PetscErrorCode LatticeCoupling::CollectLinkForces() {
   PetscFunctionBeginUser;
+  StageTimer timer(seconds_, CouplingStage::LinkForces);
   const auto &f = fluid_->MovingLinkForces();
   const auto &links = lattice_.Links();
   PetscCheck(f.size() == links.size(), PETSC_COMM_SELF, PETSC_ERR_PLIB,
@@ -125,6 +158,7 @@ PetscErrorCode LatticeCoupling::ReturnForces(std::vector<PetscInt> *ids, std::ve
   PetscFunctionBeginUser;
   PetscCheck(collected_steps_ > 0, PETSC_COMM_SELF, PETSC_ERR_ORDER,
              "LatticeCoupling::ReturnForces without a fluid step since the last call");
+  StageTimer timer(seconds_, CouplingStage::ReturnForces);
   const double inv = 1.0 / static_cast<double>(collected_steps_);
   for (auto &f : vertex_force_)
     for (int a = 0; a < 3; ++a) f[a] *= inv;
@@ -140,6 +174,7 @@ PetscErrorCode LatticeCoupling::Move(const SourceSurface &mine) {
   PetscCheck(collected_steps_ == 0, PETSC_COMM_SELF, PETSC_ERR_ORDER,
              "LatticeCoupling::Move before ReturnForces: the link forces of the last steps would be lost");
   // 1. Motion since the last position, on the ranks that hold the vertices.
+  double t0 = MPI_Wtime();
   std::vector<Vec3> before, after;
   for (size_t j = 0; j < mine.vertex.size(); ++j) {
     auto it = std::lower_bound(previous_ids_.begin(), previous_ids_.end(), mine.vertex[j]);
@@ -150,17 +185,22 @@ PetscErrorCode LatticeCoupling::Move(const SourceSurface &mine) {
   PetscCall(CheckSurfaceMotion(fluid_->Comm(), before, after, params_.max_motion, &counters_.max_motion));
   previous_ids_ = mine.vertex;
   previous_x_ = mine.x;
+  double t1 = MPI_Wtime();
+  seconds_[static_cast<int>(CouplingStage::Motion)] += t1 - t0;
   // 2. The triangles near each rank, re-flagged locally (unless nothing moved: then the same
   // triangles arrive in the same order, and only their velocities are new).
   PetscCall(exchange_.Route(mine, false, &local_));
   counters_.received_triangles = exchange_.ReceivedTriangles();
+  t0 = MPI_Wtime();
+  seconds_[static_cast<int>(CouplingStage::Route)] += t0 - t1;
   if (counters_.max_motion == 0) {
     vertex_force_.assign(local_.x.size(), Vec3{0, 0, 0});
     counters_.covered = counters_.uncovered = 0;
     PetscCall(SetLinks());
     PetscFunctionReturn(0);
   }
-  PetscCall(lattice_.Update(local_));
+  PetscCall(lattice_.Update(local_, counters_.max_motion));
+  t0 = MPI_Wtime();
   // 3. Covered nodes give their momentum to the solid; uncovered ones start at f^eq(rho_bar, u_s) and
   // take rho_bar u_s from it (REFERENCES §1).
   vertex_force_.assign(local_.x.size(), Vec3{0, 0, 0});
@@ -174,8 +214,12 @@ PetscErrorCode LatticeCoupling::Move(const SourceSurface &mine) {
   for (const auto &x : impulse)
     for (int a = 0; a < 3; ++a) total_[a] += x[a];
   impulse.clear();
+  t1 = MPI_Wtime();
+  seconds_[static_cast<int>(CouplingStage::Cover)] += t1 - t0;
   // One collective call on every rank (possibly with no node), so rho_bar counts fluid neighbours on
-  // any rank and the result does not depend on the decomposition.
+  // any rank and the result does not depend on the decomposition; none at all when no rank uncovers
+  // a node (UncoverNodes computes and exchanges the block-face densities, about an LB sweep's worth of
+  // reads, whatever the batch).
   std::vector<std::array<PetscInt, 3>> uncover_nodes;
   std::vector<std::array<double, 3>> uncover_us;
   for (const FlippedNode &f : lattice_.Uncovered()) {
@@ -183,7 +227,9 @@ PetscErrorCode LatticeCoupling::Move(const SourceSurface &mine) {
     uncover_us.push_back(SurfaceVelocity(local_, f.tri, f.w));
   }
   std::vector<double> rho_bar;
-  PetscCall(fluid_->UncoverNodes(uncover_nodes, uncover_us, &rho_bar));
+  PetscInt mine_count = static_cast<PetscInt>(uncover_nodes.size()), all_count = 0;
+  PetscCallMPI(MPI_Allreduce(&mine_count, &all_count, 1, MPIU_INT, MPI_SUM, fluid_->Comm()));
+  if (all_count > 0) PetscCall(fluid_->UncoverNodes(uncover_nodes, uncover_us, &rho_bar));
   for (size_t m = 0; m < uncover_nodes.size(); ++m) {
     const auto &us = uncover_us[m];
     impulse.push_back({-rho_bar[m] * us[0], -rho_bar[m] * us[1], -rho_bar[m] * us[2]});
@@ -191,6 +237,7 @@ PetscErrorCode LatticeCoupling::Move(const SourceSurface &mine) {
   SpreadNodeImpulses(local_, lattice_.Uncovered(), impulse, &vertex_force_);
   for (const auto &x : impulse)
     for (int a = 0; a < 3; ++a) total_[a] += x[a];
+  seconds_[static_cast<int>(CouplingStage::Uncover)] += MPI_Wtime() - t1;
   counters_.covered = static_cast<PetscInt>(lattice_.Covered().size());
   counters_.uncovered = static_cast<PetscInt>(lattice_.Uncovered().size());
   // 4. Links at the new position with u_b(t_{n+1}).

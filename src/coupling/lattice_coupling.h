@@ -36,6 +36,17 @@ struct CouplingCounters {
   double max_motion = 0;                           // lattice spacings, last Move (all ranks)
 };
 
+// Parts of the coupling's cost (everything that is neither the LB step nor the FE step), timed apart:
+// the surface from the solid (the caller's), the motion check, routing, placing and laying out the
+// triangles, node states and flipped nodes, the link set and crossings, covering, uncovering, the
+// links handed to the fluid, link forces after each LB step, forces back to the solid.
+enum class CouplingStage {
+  Source, Motion, Route, Place, Classify, Links, Cover, Uncover, SetLinks, LinkForces, ReturnForces, Count
+};
+constexpr int kCouplingStages = static_cast<int>(CouplingStage::Count);
+const char *CouplingStageName(CouplingStage s);
+using CouplingSeconds = std::array<double, kCouplingStages>;
+
 class LatticeCoupling {
  public:
   // `periodic`: the fluid's periodic axes (as given to LatticeFluid::Setup).
@@ -58,6 +69,10 @@ class LatticeCoupling {
   const SurfaceLattice &Lattice() const { return lattice_; }
   const TriangleSurface &LocalSurface() const { return local_; }
   const CouplingParameters &Parameters() const { return params_; }
+  // Seconds per stage since Setup, each the maximum over ranks; collective.
+  PetscErrorCode StageSeconds(CouplingSeconds *out) const;
+  // Time a caller spent on a coupling stage (CouplingStage::Source, ReturnForces' unit conversion).
+  void AddStageSeconds(CouplingStage s, double seconds) { seconds_[static_cast<int>(s)] += seconds; }
 
  private:
   PetscErrorCode SetLinks();
@@ -73,6 +88,7 @@ class LatticeCoupling {
   std::vector<PetscInt> previous_ids_;  // source-side positions at the last Move (motion check)
   std::vector<Vec3> previous_x_;
   CouplingCounters counters_;
+  CouplingSeconds seconds_{};  // this rank; Place, Classify and Links are the lattice's own
 };
 
 }  // namespace lbfe::coupling

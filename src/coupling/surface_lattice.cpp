@@ -72,24 +72,56 @@ double Distance2(const Vec3 &a, const Vec3 &b) {
 
 }  // namespace
 
-bool CrossLine(const Vec3 &o, const int d[3], const std::array<Vec3, 3> &p, double *t, Vec3 *w) {
-  // Frame: a = a unit axis normal to d, b = d x a, so that (a, b, d) is right-handed. Every vertex
-  // gets its projected coordinates (u, v) = (a.P, b.P) and its coordinate along the line s = d.P/|d|^2
-  // with P = p - o, computed the same way whichever triangle it belongs to.
-  int ka = -1, nonzero = 0;
+namespace {
+
+// The projection frame of a line direction d: a = the unit axis e_ka normal to d, b = d x a, so that
+// (a, b, d) is right-handed; dd = |d|^2.
+struct LineFrame {
+  int ka;
+  int b[3];
+  double dd;
+};
+
+LineFrame MakeFrame(const int d[3]) {
+  LineFrame f;
+  int nonzero = 0;
+  f.ka = -1;
   for (int k = 0; k < 3; ++k) nonzero += d[k] != 0;
-  for (int k = 0; k < 3 && ka < 0; ++k)
-    if (nonzero == 1 ? d[(k + 2) % 3] != 0 : d[k] == 0) ka = k;
+  for (int k = 0; k < 3 && f.ka < 0; ++k)
+    if (nonzero == 1 ? d[(k + 2) % 3] != 0 : d[k] == 0) f.ka = k;
   int a[3] = {0, 0, 0};
-  a[ka] = 1;
-  const int b[3] = {d[1] * a[2] - d[2] * a[1], d[2] * a[0] - d[0] * a[2], d[0] * a[1] - d[1] * a[0]};
-  const double dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-  double u[3], v[3], s[3];
+  a[f.ka] = 1;
+  f.b[0] = d[1] * a[2] - d[2] * a[1];
+  f.b[1] = d[2] * a[0] - d[0] * a[2];
+  f.b[2] = d[0] * a[1] - d[1] * a[0];
+  f.dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+  return f;
+}
+
+// Frames of the D3Q19 directions (index 0 unused).
+struct DirectionFrames {
+  LineFrame f[kQ];
+  DirectionFrames() {
+    for (int i = 1; i < kQ; ++i) f[i] = MakeFrame(kVelocity[i]);
+  }
+};
+const DirectionFrames kFrames;
+
+// CrossLine in a given frame. When it returns false and `clearance` is given, *clearance is a lower
+// bound on the distance between the line and the triangle (0 when there is none to give): the
+// projected distance of the line to the line of an edge the line passes outside of (the projection
+// along d does not increase distances).
+bool CrossLineInFrame(const Vec3 &o, const int d[3], const LineFrame &f, const std::array<Vec3, 3> &p, double *t,
+                      Vec3 *w, double *clearance) {
+  // Every vertex gets its projected coordinates (u, v) = (a.P, b.P) and its coordinate along the line
+  // s = d.P/|d|^2 with P = p - o, computed the same way whichever triangle it belongs to.
+  const int ka = f.ka;
+  const int *b = f.b;
+  double u[3], v[3];
   for (int k = 0; k < 3; ++k) {
     const double P[3] = {p[k][0] - o[0], p[k][1] - o[1], p[k][2] - o[2]};
     u[k] = P[ka];
     v[k] = b[0] * P[0] + b[1] * P[1] + b[2] * P[2];
-    s[k] = (d[0] * P[0] + d[1] * P[1] + d[2] * P[2]) / dd;
   }
   // Edge functions of the origin: E_k belongs to the edge opposite vertex k, from vertex k+1 to k+2.
   // E(p, q) = u_p v_q - v_p u_q is exactly antisymmetric in floating point (this file is compiled
@@ -100,20 +132,43 @@ bool CrossLine(const Vec3 &o, const int d[3], const std::array<Vec3, 3> &p, doub
     const double A = u[i] * v[j], B = v[i] * u[j];
     E[k] = A - B;
   }
+  if (clearance) *clearance = 0;
   const double det = E[0] + E[1] + E[2];
   if (det == 0) return false;
   const double sgn = det > 0 ? 1.0 : -1.0;
+  bool inside = true;
   for (int k = 0; k < 3; ++k) {
     const double e = sgn * E[k];
-    if (e < 0) return false;
-    if (e == 0) {
-      const int i = (k + 1) % 3, j = (k + 2) % 3;
-      if (!OwnsZeroEdge(sgn * (u[j] - u[i]), sgn * (v[j] - v[i]))) return false;
+    const int i = (k + 1) % 3, j = (k + 2) % 3;
+    if (e < 0) {
+      inside = false;
+      if (!clearance) return false;
+      // |E_k| / |d| is the cross product in orthonormal coordinates (v carries a factor |d|).
+      const double du = u[j] - u[i], dv = v[j] - v[i];
+      const double len = std::sqrt(du * du + dv * dv / f.dd);
+      if (len > 0) *clearance = std::max(*clearance, -e / (std::sqrt(f.dd) * len));
+      continue;
     }
+    if (e == 0 && !OwnsZeroEdge(sgn * (u[j] - u[i]), sgn * (v[j] - v[i]))) {
+      inside = false;
+      if (!clearance) return false;
+    }
+  }
+  if (!inside) return false;
+  double s[3];
+  for (int k = 0; k < 3; ++k) {
+    const double P[3] = {p[k][0] - o[0], p[k][1] - o[1], p[k][2] - o[2]};
+    s[k] = (d[0] * P[0] + d[1] * P[1] + d[2] * P[2]) / f.dd;
   }
   *w = {E[0] / det, E[1] / det, E[2] / det};
   *t = (*w)[0] * s[0] + (*w)[1] * s[1] + (*w)[2] * s[2];
   return true;
+}
+
+}  // namespace
+
+bool CrossLine(const Vec3 &o, const int d[3], const std::array<Vec3, 3> &p, double *t, Vec3 *w) {
+  return CrossLineInFrame(o, d, MakeFrame(d), p, t, w, nullptr);
 }
 
 PetscErrorCode SurfaceLattice::Setup(const LatticeBox &box, PetscInt halo) {
@@ -137,9 +192,11 @@ PetscErrorCode SurfaceLattice::Setup(const LatticeBox &box, PetscInt halo) {
   state_.assign(count, kFluid);
   near_.assign(count, 0);
   near_list_.clear();
+  swept_.clear();
   bin_begin_.assign(count, 0);
   bin_count_.assign(count, 0);
   bin_touched_.clear();
+  seconds_ = UpdateSeconds{};
   built_ = false;
   PetscFunctionReturn(0);
 }
@@ -442,7 +499,7 @@ PetscErrorCode SurfaceLattice::Build(const TriangleSurface &s) {
   uncovered_.clear();
   reclassified_ = 0;
   PetscCall(CollectLinks());
-  PetscCall(EvaluateLinks());
+  PetscCall(EvaluateLinks(true));
   built_ = true;
   PetscFunctionReturn(0);
 }
@@ -503,8 +560,8 @@ PetscErrorCode SurfaceLattice::ReclassifyNear() {
   // anchor along any axis, node by node.
   const PetscInt sz = dim_[0] * dim_[1];
   std::vector<PetscInt> band;
-  for (PetscInt r : near_list_)
-    if (near_[r] & 1u) band.push_back((r % sz) * dim_[2] + r / sz);  // column-major key
+  band.reserve(swept_.size());
+  for (PetscInt r : swept_) band.push_back((r % sz) * dim_[2] + r / sz);  // column-major key
   std::sort(band.begin(), band.end());
   std::vector<PetscInt> tris, isolated;
   std::vector<std::pair<double, PetscInt>> crossings;
@@ -531,7 +588,7 @@ PetscErrorCode SurfaceLattice::ReclassifyNear() {
           const PetscInt ca = c[a] + sg * k;
           if (ca < 0 || ca >= dim_[a]) break;
           const PetscInt q = r + sg * k * stride[a];
-          if (!(near_[q] & 1u) && state_[q] != kUnknown) {
+          if (!(near_[q] & 4u) && state_[q] != kUnknown) {
             best = k;
             best_axis = a;
             best_sign = sg;
@@ -625,37 +682,87 @@ PetscErrorCode SurfaceLattice::CollectLinks() {
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode SurfaceLattice::EvaluateLinks() {
+PetscErrorCode SurfaceLattice::EvaluateLinks(bool full) {
   PetscFunctionBeginUser;
+  if (full) {
+    link_winner_.assign(links_.size(), -1);
+    link_margin_.assign(links_.size(), -1.0);
+    link_motion_.assign(links_.size(), motion_total_);
+  }
+  // The tests one candidate goes through; true when it crosses the link before `best` (then `best`
+  // is updated). On a miss, *clearance is a lower bound on the distance between the link and the
+  // triangle (0 when there is no such bound, or when it is a crossing behind `best`).
+  auto test = [&](PetscInt c, const Vec3 &o, const Vec3 &llo, const Vec3 &lhi, CutLink *best,
+                  double *clearance) -> bool {
+    const Placed &pl = placed_[c];
+    const int i = best->dir;
+    *clearance = 0;
+    double gap = 0;
+    for (int a = 0; a < 3; ++a) gap = std::max({gap, llo[a] - pl.hi[a], pl.lo[a] - lhi[a]});
+    if (gap > 0) {
+      *clearance = gap;
+      return false;
+    }
+    // Both ends clearly on one side of the triangle's plane: no crossing. Only a quick reject; the
+    // margin leaves every near-plane case to the watertight test.
+    const double so = pl.n[0] * o[0] + pl.n[1] * o[1] + pl.n[2] * o[2] - pl.d;
+    const double se = so + pl.n[0] * kVelocity[i][0] + pl.n[1] * kVelocity[i][1] + pl.n[2] * kVelocity[i][2];
+    const double margin = 1e-9 * (std::fabs(pl.n[0]) + std::fabs(pl.n[1]) + std::fabs(pl.n[2])) *
+                          (1.0 + std::fabs(o[0]) + std::fabs(o[1]) + std::fabs(o[2]));
+    const bool one_side = (so > margin && se > margin) || (so < -margin && se < -margin);
+    auto plane_clearance = [&] {
+      return one_side ? std::min(std::fabs(so), std::fabs(se)) /
+                            std::sqrt(pl.n[0] * pl.n[0] + pl.n[1] * pl.n[1] + pl.n[2] * pl.n[2])
+                      : 0.0;
+    };
+    if (one_side) {
+      *clearance = plane_clearance();
+      return false;
+    }
+    double tc;
+    Vec3 w;
+    if (!CrossLineInFrame(o, kVelocity[i], kFrames.f[i], pl.p, &tc, &w, clearance)) return false;
+    if (tc < -kEndTolerance || tc > 1 + kEndTolerance) {
+      *clearance = plane_clearance();
+      return false;
+    }
+    if (tc >= best->q) return false;
+    best->q = tc;
+    best->tri = pl.tri;
+    best->w = w;
+    const Vec3 x = Combine(pl.p, w);
+    for (int a = 0; a < 3; ++a) best->point[a] = x[a] - pl.shift[a];
+    return true;
+  };
+  // Below this a clearance is not trusted to decide a floating-point predicate.
+  constexpr double kClearanceFloor = 1e-7;
   for (size_t l = 0; l < links_.size(); ++l) {
     CutLink &best = links_[l];
     const int i = best.dir;
     const Vec3 &o = link_origin_[l];
     Vec3 llo = o, lhi = o;
     for (int a = 0; a < 3; ++a) (kVelocity[i][a] > 0 ? lhi : llo)[a] += kVelocity[i][a];
+    // Every other candidate was at least link_margin_ from the link when it was last searched, and no
+    // point of the surface has moved as far since: they still miss, and the link's crossing is on
+    // the same triangle, found by the same tests as in a full search (the same result, bit for bit).
+    if (link_winner_[l] >= 0 && motion_total_ - link_motion_[l] < link_margin_[l]) {
+      double clearance;
+      best.q = PETSC_MAX_REAL;
+      if (test(link_winner_[l], o, llo, lhi, &best, &clearance)) {
+        best.q = std::min(1.0, std::max(kMinQ, best.q));
+        continue;
+      }
+    }
     best.q = PETSC_MAX_REAL;
     best.tri = -1;
+    PetscInt winner = -1, crossings = 0;
+    double nearest = PETSC_MAX_REAL;  // smallest clearance of the candidates that do not cross
     for (PetscInt k = cand_begin_[l]; k < cand_begin_[l + 1]; ++k) {
-      const Placed &pl = placed_[cand_items_[k]];
-      if (pl.hi[0] < llo[0] || pl.lo[0] > lhi[0] || pl.hi[1] < llo[1] || pl.lo[1] > lhi[1] || pl.hi[2] < llo[2] ||
-          pl.lo[2] > lhi[2])
-        continue;
-      // Both ends clearly on one side of the triangle's plane: no crossing. Only a quick reject;
-      // the margin leaves every near-plane case to the watertight test.
-      const double so = pl.n[0] * o[0] + pl.n[1] * o[1] + pl.n[2] * o[2] - pl.d;
-      const double se = so + pl.n[0] * kVelocity[i][0] + pl.n[1] * kVelocity[i][1] + pl.n[2] * kVelocity[i][2];
-      const double margin = 1e-9 * (std::fabs(pl.n[0]) + std::fabs(pl.n[1]) + std::fabs(pl.n[2])) *
-                            (1.0 + std::fabs(o[0]) + std::fabs(o[1]) + std::fabs(o[2]));
-      if ((so > margin && se > margin) || (so < -margin && se < -margin)) continue;
-      double tc;
-      Vec3 w;
-      if (!CrossLine(o, kVelocity[i], pl.p, &tc, &w)) continue;
-      if (tc < -kEndTolerance || tc > 1 + kEndTolerance || tc >= best.q) continue;
-      best.q = tc;
-      best.tri = pl.tri;
-      best.w = w;
-      const Vec3 x = Combine(pl.p, w);
-      for (int a = 0; a < 3; ++a) best.point[a] = x[a] - pl.shift[a];
+      double clearance;
+      const bool crosses = test(cand_items_[k], o, llo, lhi, &best, &clearance);
+      if (crosses) winner = cand_items_[k];
+      if (crosses || clearance == 0) ++crossings;  // a crossing (or no bound): searched again next time
+      else nearest = std::min(nearest, clearance);
     }
     PetscCheck(best.tri >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
                "link from fluid node (%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT
@@ -663,6 +770,9 @@ PetscErrorCode SurfaceLattice::EvaluateLinks() {
                "closed (check the mesh's boundary facets)",
                best.node[0], best.node[1], best.node[2], i, (int)best.body);
     best.q = std::min(1.0, std::max(kMinQ, best.q));
+    link_winner_[l] = crossings == 1 ? winner : -1;
+    link_margin_[l] = crossings == 1 ? nearest - kClearanceFloor : -1.0;
+    link_motion_[l] = motion_total_;
   }
   PetscFunctionReturn(0);
 }
@@ -696,10 +806,9 @@ PetscErrorCode SurfaceLattice::FindFlipped(const std::vector<int32_t> &old_state
   PetscFunctionBeginUser;
   covered_.clear();
   uncovered_.clear();
-  size_t i = 0;
-  for (PetscInt r : near_list_) {
-    if (!(near_[r] & 1u)) continue;
-    const int32_t before = old_state[i++], after = state_[r];
+  for (size_t i = 0; i < swept_.size(); ++i) {
+    const PetscInt r = swept_[i];
+    const int32_t before = old_state[i], after = state_[r];
     if (before == after) continue;
     const PetscInt rx = r % dim_[0], ry = (r / dim_[0]) % dim_[1], rz = r / (dim_[0] * dim_[1]);
     if (!Owned(rx, ry, rz)) continue;
@@ -722,27 +831,63 @@ PetscErrorCode SurfaceLattice::FindFlipped(const std::vector<int32_t> &old_state
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode SurfaceLattice::Update(const TriangleSurface &s) {
+void SurfaceLattice::MarkSwept(double motion) {
+  for (PetscInt r : swept_) near_[r] &= static_cast<uint8_t>(~4u);
+  swept_.clear();
+  // A margin for rounding in the box and plane tests (a wider band only re-classifies more).
+  const double reach = motion + 1e-6;
+  for (const Placed &pl : placed_) {
+    PetscInt lo[3], hi[3];
+    bool empty = false;
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::max<PetscInt>(0, static_cast<PetscInt>(std::ceil(pl.lo[a] - reach - origin_[a] - 0.5)));
+      hi[a] = std::min<PetscInt>(dim_[a] - 1, static_cast<PetscInt>(std::floor(pl.hi[a] + reach - origin_[a] - 0.5)));
+      empty |= lo[a] > hi[a];
+    }
+    if (empty) continue;
+    const double band = reach * std::sqrt(pl.n[0] * pl.n[0] + pl.n[1] * pl.n[1] + pl.n[2] * pl.n[2]);
+    for (PetscInt z = lo[2]; z <= hi[2]; ++z)
+      for (PetscInt y = lo[1]; y <= hi[1]; ++y) {
+        const Vec3 o = Position(lo[0], y, z);
+        double dist = pl.n[0] * o[0] + pl.n[1] * o[1] + pl.n[2] * o[2] - pl.d;
+        for (PetscInt x = lo[0]; x <= hi[0]; ++x, dist += pl.n[0]) {
+          if (std::fabs(dist) > band) continue;
+          const PetscInt r = Linear(x, y, z);
+          if (near_[r] & 4u) continue;
+          near_[r] |= 4u;
+          swept_.push_back(r);
+        }
+      }
+  }
+  std::sort(swept_.begin(), swept_.end());
+}
+
+PetscErrorCode SurfaceLattice::Update(const TriangleSurface &s, double motion) {
   PetscFunctionBeginUser;
   PetscCheck(built_, PETSC_COMM_SELF, PETSC_ERR_ORDER, "SurfaceLattice::Update called before Build");
+  PetscCheck(motion >= 0 && motion <= 0.5, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
+             "SurfaceLattice::Update: surface motion %g lattice spacings; allowed 0 to 0.5 per update", motion);
+  double t0 = MPI_Wtime();
   PetscCall(Place(s, false));
   Geometry();
   const bool relaid = !LayoutHolds();
   if (relaid) Layout();
-  std::vector<int32_t> old_state;
-  for (PetscInt r : near_list_)
-    if (near_[r] & 1u) old_state.push_back(state_[r]);
+  double t1 = MPI_Wtime();
+  seconds_.place += t1 - t0;
+  MarkSwept(motion);
+  std::vector<int32_t> old_state(swept_.size());
+  for (size_t i = 0; i < swept_.size(); ++i) old_state[i] = state_[swept_[i]];
   PetscCall(ReclassifyNear());
   PetscCall(FindFlipped(old_state));
   // The link set depends only on the node states and the near flags: it is kept unless either changed.
   bool changed = relaid || cand_begin_.size() != links_.size() + 1;
-  size_t i = 0;
-  for (PetscInt r : near_list_) {
-    if (changed) break;
-    if (near_[r] & 1u) changed = old_state[i++] != state_[r];
-  }
+  for (size_t i = 0; i < swept_.size() && !changed; ++i) changed = old_state[i] != state_[swept_[i]];
+  t0 = MPI_Wtime();
+  seconds_.classify += t0 - t1;
+  motion_total_ += motion;
   if (changed) PetscCall(CollectLinks());
-  PetscCall(EvaluateLinks());
+  PetscCall(EvaluateLinks(changed));
+  seconds_.links += MPI_Wtime() - t0;
   PetscFunctionReturn(0);
 }
 

@@ -15,16 +15,24 @@
 // periodic axes are handled by placing shifted images of the triangles.
 //
 // Cost: the initial Build classifies the region by one column scan. Update re-classifies only the
-// nodes within reach of the moved triangles (their bounding boxes plus 0.75): those nodes get their
-// state from a nearby node the surface cannot have reached (old state) and the parity of crossings
-// between the two. The rest of the lattice is not visited.
+// nodes the surface can have swept: with every vertex moved by at most m, each surface point moved
+// by at most m along a segment, so a node farther than m from every current triangle (box grown by
+// m, and plane distance) was never touched and keeps its state. The swept nodes get their state from
+// a nearby node outside that band (old state) and the parity of crossings between the two. The rest
+// of the lattice is not visited; a surface creeping by 1e-4 per step re-classifies only the few nodes
+// within 1e-4 of it.
 // Reuse while the surface moves little: the voxel bins, the near flags and each link's candidate
 // triangles are built for the triangles' boxes grown by kSlack, and a candidate is dropped only when
 // its plane is more than kSlack |n|_1 from both ends of the link, so they stay supersets of what the
 // current triangles need until some vertex has moved more than kSlack (along any axis) from where it
-// was at layout time (or the placed triangles change); only then are they rebuilt. The link set is re-collected only when a node state changed; otherwise
-// each link's q and weights are re-evaluated over its few candidates, with the same filters in the
-// same triangle order as a full search, so the result is the same as a fresh Build, bit for bit.
+// was at layout time (or the placed triangles change); only then are they rebuilt. The link set is
+// re-collected only when a node state changed. Each link's q and weights are re-evaluated every
+// Update (the weights move u_b and the force spreading with the surface): a full search over its
+// few candidates, with the same filters in the same triangle order as a fresh Build, records how
+// far the candidates it did not cross are from the link; while the surface has moved less than
+// that since, only the crossed triangle is tested again. Either way the result is that of a fresh
+// Build, bit for bit. The lattice does not use q yet (moving links are half-way bounce-back), but it
+// costs nothing beyond the weights and stays available to output and diagnostics.
 #pragma once
 
 #include <petscsys.h>
@@ -86,10 +94,11 @@ class SurfaceLattice {
   // Classifies every node of the region from scratch. `s` must hold every triangle of every body
   // whose extent reaches the region (used once, at start).
   PetscErrorCode Build(const TriangleSurface &s);
-  // After the surface moved by at most half a lattice spacing: re-classifies the nodes near it,
-  // records covered and uncovered owned nodes, and rebuilds the cut links. `s` needs only the
-  // triangles that reach the region.
-  PetscErrorCode Update(const TriangleSurface &s);
+  // After the surface moved: re-classifies the nodes it can have swept, records covered and
+  // uncovered owned nodes, and rebuilds the cut links. `motion` bounds every vertex's displacement
+  // (Euclidean, lattice spacings) since the last Build or Update; at most half a spacing. `s` needs
+  // only the triangles that reach the region.
+  PetscErrorCode Update(const TriangleSurface &s, double motion = 0.5);
 
   const std::vector<CutLink> &Links() const { return links_; }
   const std::vector<FlippedNode> &Covered() const { return covered_; }
@@ -103,6 +112,12 @@ class SurfaceLattice {
   // Bin/flag layouts built and link sets collected since Setup (a measure of the reuse).
   PetscInt LayoutBuilds() const { return layout_builds_; }
   PetscInt LinkCollections() const { return link_collections_; }
+  // Seconds spent in Update since Setup: placing the triangles and (when needed) the layout; the node
+  // states and flipped nodes; the link set and its crossings.
+  struct UpdateSeconds {
+    double place = 0, classify = 0, links = 0;
+  };
+  const UpdateSeconds &Seconds() const { return seconds_; }
   // How far (lattice spacings) a triangle's bounding box may move before the layout is rebuilt.
   static constexpr double kSlack = 0.1;
   const LatticeBox &Box() const { return box_; }
@@ -127,11 +142,17 @@ class SurfaceLattice {
   // Bins and near flags for the current boxes grown by kSlack; near_list_ sorted.
   void Layout();
   PetscErrorCode ClassifyByColumns();
+  // swept_: the region nodes within `motion` of a current placed triangle, sorted; marked in near_
+  // with bit 2.
+  void MarkSwept(double motion);
   PetscErrorCode ReclassifyNear();
   // Link set from the node states, with each link's candidate triangles (layout boxes).
   PetscErrorCode CollectLinks();
-  // q, triangle and weights of every collected link at the current triangle positions.
-  PetscErrorCode EvaluateLinks();
+  // q, triangle and weights of every collected link at the current triangle positions. A link whose
+  // other candidates all missed it by more than the surface has moved since (link_margin_) tests
+  // only the triangle it crossed; `full` searches every candidate of every link.
+  PetscErrorCode EvaluateLinks(bool full);
+  // Covered and uncovered owned nodes among swept_, whose states before the update are old_state.
   PetscErrorCode FindFlipped(const std::vector<int32_t> &old_state);
   bool ClosestOnBody(PetscInt r, PetscInt body, FlippedNode *out) const;
 
@@ -154,7 +175,10 @@ class SurfaceLattice {
   Index3 origin_{0, 0, 0};  // global index of region node 0
   Index3 dim_{0, 0, 0};
   std::vector<int32_t> state_;       // body id, kFluid or kUnknown per region node
-  std::vector<uint8_t> near_;        // bit 0: within reach of a moved triangle; bit 1: may own a link
+  // bit 0: within 0.6 of a layout box (a superset of any swept band); bit 1: may own a link; bit 2:
+  // in swept_ (this Update).
+  std::vector<uint8_t> near_;
+  std::vector<PetscInt> swept_;
   std::vector<PetscInt> near_list_;  // region nodes with near_ != 0
   std::vector<Placed> placed_;
   // Placed triangles per voxel: bin_items_[bin_begin_[r] .. bin_begin_[r] + bin_count_[r]); only the
@@ -167,8 +191,14 @@ class SurfaceLattice {
   std::vector<Vec3> link_origin_;  // position of each link's fluid node (region coordinates)
   // Candidate placed triangles of link l: cand_items_[cand_begin_[l] .. cand_begin_[l + 1]).
   std::vector<PetscInt> cand_begin_, cand_items_;
+  // Per link, from its last full search: the placed triangle it crossed (-1: search again), the
+  // smallest distance of any other candidate to it, and motion_total_ then.
+  std::vector<PetscInt> link_winner_;
+  std::vector<double> link_margin_, link_motion_;
+  double motion_total_ = 0;  // sum of the motion bounds given to Update since Setup
   std::vector<FlippedNode> covered_, uncovered_;
   PetscInt reclassified_ = 0, layout_builds_ = 0, link_collections_ = 0;
+  UpdateSeconds seconds_;
   bool built_ = false;
 };
 

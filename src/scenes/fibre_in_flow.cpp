@@ -8,6 +8,8 @@
 // uniform-load deflection for the simulated total drag (a channel's shear flow loads the tip more,
 // so it is a lower bound, not an equality); per-step timings of LB, coupling and FE.
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "core/progress.h"
 #include "coupling/fe_surface.h"
@@ -115,6 +117,8 @@ class FibreInFlowScene : public Scene {
     PetscInt samples = 0;
     const double t0[3] = {ctx.timers.Seconds(Module::LBM), ctx.timers.Seconds(Module::Coupling),
                           ctx.timers.Seconds(Module::FE)};
+    coupling::CouplingSeconds stages0;
+    PetscCall(coupled.Coupling().StageSeconds(&stages0));
     // Fields: the lattice (density, velocity, node type) and the fibre (displacement, von Mises)
     // every -output_interval LB steps, and the final state.
     lbm::LatticeFieldOutput lattice_out;
@@ -146,6 +150,22 @@ class FibreInFlowScene : public Scene {
     const double per_step[3] = {(ctx.timers.Seconds(Module::LBM) - t0[0]) / (nfe * k),
                                 (ctx.timers.Seconds(Module::Coupling) - t0[1]) / (nfe * k),
                                 (ctx.timers.Seconds(Module::FE) - t0[2]) / (nfe * k)};
+    // The coupling's cost by stage, ms per LB step (max over ranks), beside the LB and FE times.
+    coupling::CouplingSeconds stages;
+    PetscCall(coupled.Coupling().StageSeconds(&stages));
+    nlohmann::json split;
+    std::string line;
+    for (int i = 0; i < coupling::kCouplingStages; ++i) {
+      const double ms = 1e3 * (stages[i] - stages0[i]) / (nfe * k);
+      const char *name = coupling::CouplingStageName(static_cast<coupling::CouplingStage>(i));
+      split[name] = ms;
+      char item[64];
+      std::snprintf(item, sizeof item, " %s %.3f", name, ms);
+      line += item;
+    }
+    ctx.summary.Extra("coupling_stage_ms_per_step", split);
+    PetscCall(PetscPrintf(ctx.comm, "  ms per LB step: LB %.3f, FE %.3f, coupling %.3f =%s\n", 1e3 * per_step[0],
+                          1e3 * per_step[2], 1e3 * per_step[1], line.c_str()));
     tip /= samples;
     drag /= samples;
     // 5. References: the static FE fibre under the averaged coupling forces; Timoshenko, uniform load.
@@ -168,6 +188,8 @@ class FibreInFlowScene : public Scene {
     ctx.summary.Figure("time_fe_per_step_s", per_step[2]);
     ctx.summary.Figure("coupling_over_lb", per_step[1] / per_step[0]);
     ctx.summary.Derived("links", (long long)coupled.Coupling().Counters().links);
+    ctx.summary.Derived("link_collections", (long long)coupled.Coupling().Lattice().LinkCollections());
+    ctx.summary.Derived("layout_builds", (long long)coupled.Coupling().Lattice().LayoutBuilds());
     PetscCall(VecDestroy(&Fsum));
     PetscCall(VecDestroy(&u_static));
     PetscFunctionReturn(0);
