@@ -87,16 +87,15 @@ PetscErrorCode LatticeCoupling::SetLinks() {
   PetscFunctionBeginUser;
   StageTimer timer(seconds_, CouplingStage::SetLinks);
   const auto &links = lattice_.Links();
-  std::vector<Vec3> ub;
-  LinkVelocities(local_, links, &ub);
-  std::vector<lbm::CutLink> out(links.size());
+  LinkVelocities(local_, links, &link_velocity_);
+  fluid_links_.resize(links.size());
   for (size_t l = 0; l < links.size(); ++l) {
-    out[l].node = links[l].node;
-    out[l].dir = links[l].dir;
-    out[l].q = links[l].q;
-    out[l].u_wall = ub[l];
+    fluid_links_[l].node = links[l].node;
+    fluid_links_[l].dir = links[l].dir;
+    fluid_links_[l].q = links[l].q;
+    fluid_links_[l].u_wall = link_velocity_[l];
   }
-  PetscCall(fluid_->SetMovingLinks(out));
+  PetscCall(fluid_->SetMovingLinks(fluid_links_));
   counters_.links = static_cast<PetscInt>(links.size());
   PetscFunctionReturn(0);
 }
@@ -134,7 +133,8 @@ PetscErrorCode LatticeCoupling::CollectLinkForces() {
   // direction there are as many fluid->solid as solid->fluid steps), and where a body meets a wall
   // (a clamped fibre's foot) the wall carries it, not the body.
   const double rho0 = fluid_->Params().rho0;
-  std::vector<Vec3> force(f.size());
+  std::vector<Vec3> &force = link_force_;
+  force.resize(f.size());
   for (size_t l = 0; l < f.size(); ++l) {
     const int b = links[l].dir;
     for (int a = 0; a < 3; ++a) force[l][a] = f[l][a] - 2.0 * lbm::kW[b] * rho0 * kVelocity[b][a];
@@ -175,15 +175,19 @@ PetscErrorCode LatticeCoupling::Move(const SourceSurface &mine) {
              "LatticeCoupling::Move before ReturnForces: the link forces of the last steps would be lost");
   // 1. Motion since the last position, on the ranks that hold the vertices.
   double t0 = MPI_Wtime();
-  std::vector<Vec3> before, after;
-  for (size_t j = 0; j < mine.vertex.size(); ++j) {
-    auto it = std::lower_bound(previous_ids_.begin(), previous_ids_.end(), mine.vertex[j]);
-    if (it == previous_ids_.end() || *it != mine.vertex[j]) continue;
-    before.push_back(previous_x_[it - previous_ids_.begin()]);
-    after.push_back(mine.x[j]);
+  if (mine.vertex == previous_ids_) {
+    PetscCall(CheckSurfaceMotion(fluid_->Comm(), previous_x_, mine.x, params_.max_motion, &counters_.max_motion));
+  } else {
+    std::vector<Vec3> before, after;
+    for (size_t j = 0; j < mine.vertex.size(); ++j) {
+      auto it = std::lower_bound(previous_ids_.begin(), previous_ids_.end(), mine.vertex[j]);
+      if (it == previous_ids_.end() || *it != mine.vertex[j]) continue;
+      before.push_back(previous_x_[it - previous_ids_.begin()]);
+      after.push_back(mine.x[j]);
+    }
+    PetscCall(CheckSurfaceMotion(fluid_->Comm(), before, after, params_.max_motion, &counters_.max_motion));
+    previous_ids_ = mine.vertex;
   }
-  PetscCall(CheckSurfaceMotion(fluid_->Comm(), before, after, params_.max_motion, &counters_.max_motion));
-  previous_ids_ = mine.vertex;
   previous_x_ = mine.x;
   double t1 = MPI_Wtime();
   seconds_[static_cast<int>(CouplingStage::Motion)] += t1 - t0;

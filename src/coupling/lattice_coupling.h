@@ -83,6 +83,10 @@ class LatticeCoupling {
   SurfaceExchange exchange_;
   TriangleSurface local_;
   std::vector<Vec3> vertex_force_;  // accumulated impulse per local vertex
+  // Per-step buffers, kept so that a step allocates nothing: link velocities, the links as the fluid
+  // takes them, link forces less the reference pressure.
+  std::vector<Vec3> link_velocity_, link_force_;
+  std::vector<lbm::CutLink> fluid_links_;
   Vec3 total_{0, 0, 0};             // accumulated impulse on this rank
   PetscInt collected_steps_ = 0;
   std::vector<PetscInt> previous_ids_;  // source-side positions at the last Move (motion check)

@@ -425,7 +425,7 @@ void SurfaceLattice::Layout() {
         }
   }
   std::sort(near_list_.begin(), near_list_.end());
-  cand_begin_.clear();
+  set_.cand_begin.clear();
 }
 
 void SurfaceLattice::Gather(const PetscInt *nodes, int count, const Vec3 &lo, const Vec3 &hi,
@@ -499,7 +499,7 @@ PetscErrorCode SurfaceLattice::Build(const TriangleSurface &s) {
   uncovered_.clear();
   reclassified_ = 0;
   PetscCall(CollectLinks());
-  PetscCall(EvaluateLinks(true));
+  PetscCall(EvaluateLinks());
   built_ = true;
   PetscFunctionReturn(0);
 }
@@ -627,68 +627,121 @@ PetscErrorCode SurfaceLattice::ReclassifyNear() {
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode SurfaceLattice::CollectLinks() {
+void SurfaceLattice::LinkSet::Clear() {
+  links.clear();
+  origin.clear();
+  source.clear();
+  cand_begin.assign(1, 0);
+  cand_items.clear();
+  winner.clear();
+  margin.clear();
+  motion.clear();
+}
+
+void SurfaceLattice::LinkSet::Append(const LinkSet &from, size_t l) {
+  links.push_back(from.links[l]);
+  origin.push_back(from.origin[l]);
+  source.push_back(from.source[l]);
+  cand_items.insert(cand_items.end(), from.cand_items.begin() + from.cand_begin[l],
+                    from.cand_items.begin() + from.cand_begin[l + 1]);
+  cand_begin.push_back(static_cast<PetscInt>(cand_items.size()));
+  winner.push_back(from.winner[l]);
+  margin.push_back(from.margin[l]);
+  motion.push_back(from.motion[l]);
+}
+
+PetscErrorCode SurfaceLattice::AppendLinksFrom(PetscInt r, LinkSet *out) const {
   PetscFunctionBeginUser;
-  ++link_collections_;
-  links_.clear();
-  link_origin_.clear();
-  cand_begin_.assign(1, 0);
-  cand_items_.clear();
-  for (PetscInt r : near_list_) {
-    if (!(near_[r] & 2u) || state_[r] != kFluid) continue;
-    const PetscInt rx = r % dim_[0], ry = (r / dim_[0]) % dim_[1], rz = r / (dim_[0] * dim_[1]);
-    if (!Owned(rx, ry, rz)) continue;
-    const Index3 g = Global(rx, ry, rz);
-    const Vec3 o = Position(rx, ry, rz);
-    for (int i = 1; i < kQ; ++i) {
-      const PetscInt nx = rx + kVelocity[i][0], ny = ry + kVelocity[i][1], nz = rz + kVelocity[i][2];
-      const PetscInt gn[3] = {origin_[0] + nx, origin_[1] + ny, origin_[2] + nz};
-      bool outside = false;
-      for (int a = 0; a < 3; ++a) outside |= !box_.periodic[a] && (gn[a] < 0 || gn[a] >= box_.n[a]);
-      if (outside) continue;  // a domain wall, not a body
-      const int32_t b = state_[Linear(nx, ny, nz)];
-      if (b == kFluid) continue;
-      PetscCheck(b != kUnknown, PETSC_COMM_SELF, PETSC_ERR_PLIB,
-                 "node (%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT
-                 ") next to owned fluid could not be classified: increase the SurfaceLattice halo",
-                 g[0], g[1], g[2]);
-      links_.push_back({g, i, PETSC_MAX_REAL, -1, {0, 0, 0}, {0, 0, 0}, b});
-      link_origin_.push_back(o);
-      // Candidates: the triangles of body b in the node's bin that a crossing can still reach while
-      // the layout holds, in bin order (increasing placed index), as a full search sees them. A
-      // crossing X = sum w_k p_k (w_k >= 0) lies within kSlack (max norm) of the layout triangle's
-      // point sum w_k p0_k, so within kSlack |n0|_1 of its plane n0.x = d0, and inside its box grown
-      // by kSlack.
-      Vec3 llo = o, lhi = o;
-      for (int a = 0; a < 3; ++a) (kVelocity[i][a] > 0 ? lhi : llo)[a] += kVelocity[i][a];
-      for (PetscInt k = bin_begin_[r], e = k + bin_count_[r]; k < e; ++k) {
-        const PetscInt t = bin_items_[k];
-        const Placed &l0 = layout_[t];
-        if (l0.body != b) continue;
-        if (l0.hi[0] + kSlack < llo[0] || l0.lo[0] - kSlack > lhi[0] || l0.hi[1] + kSlack < llo[1] ||
-            l0.lo[1] - kSlack > lhi[1] || l0.hi[2] + kSlack < llo[2] || l0.lo[2] - kSlack > lhi[2])
-          continue;
-        const double n1 = std::fabs(l0.n[0]) + std::fabs(l0.n[1]) + std::fabs(l0.n[2]);
-        const double so = l0.n[0] * o[0] + l0.n[1] * o[1] + l0.n[2] * o[2] - l0.d;
-        const double se = so + l0.n[0] * kVelocity[i][0] + l0.n[1] * kVelocity[i][1] + l0.n[2] * kVelocity[i][2];
-        // Beyond kSlack |n0|_1, a margin for rounding and for crossings kEndTolerance past the ends.
-        const double reach = n1 * (kSlack + 1e-6 * (1.0 + std::fabs(o[0]) + std::fabs(o[1]) + std::fabs(o[2])));
-        if ((so > reach && se > reach) || (so < -reach && se < -reach)) continue;
-        cand_items_.push_back(t);
-      }
-      cand_begin_.push_back(static_cast<PetscInt>(cand_items_.size()));
+  if (!(near_[r] & 2u) || state_[r] != kFluid) PetscFunctionReturn(0);
+  const PetscInt rx = r % dim_[0], ry = (r / dim_[0]) % dim_[1], rz = r / (dim_[0] * dim_[1]);
+  if (!Owned(rx, ry, rz)) PetscFunctionReturn(0);
+  const Index3 g = Global(rx, ry, rz);
+  const Vec3 o = Position(rx, ry, rz);
+  for (int i = 1; i < kQ; ++i) {
+    const PetscInt nx = rx + kVelocity[i][0], ny = ry + kVelocity[i][1], nz = rz + kVelocity[i][2];
+    const PetscInt gn[3] = {origin_[0] + nx, origin_[1] + ny, origin_[2] + nz};
+    bool outside = false;
+    for (int a = 0; a < 3; ++a) outside |= !box_.periodic[a] && (gn[a] < 0 || gn[a] >= box_.n[a]);
+    if (outside) continue;  // a domain wall, not a body
+    const int32_t b = state_[Linear(nx, ny, nz)];
+    if (b == kFluid) continue;
+    PetscCheck(b != kUnknown, PETSC_COMM_SELF, PETSC_ERR_PLIB,
+               "node (%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT
+               ") next to owned fluid could not be classified: increase the SurfaceLattice halo",
+               g[0], g[1], g[2]);
+    out->links.push_back({g, i, PETSC_MAX_REAL, -1, {0, 0, 0}, {0, 0, 0}, b});
+    out->origin.push_back(o);
+    out->source.push_back(r);
+    out->winner.push_back(-1);
+    out->margin.push_back(-1.0);
+    out->motion.push_back(motion_total_);
+    // Candidates: the triangles of body b in the node's bin that a crossing can still reach while
+    // the layout holds, in bin order (increasing placed index), as a full search sees them. A
+    // crossing X = sum w_k p_k (w_k >= 0) lies within kSlack (max norm) of the layout triangle's
+    // point sum w_k p0_k, so within kSlack |n0|_1 of its plane n0.x = d0, and inside its box grown
+    // by kSlack.
+    Vec3 llo = o, lhi = o;
+    for (int a = 0; a < 3; ++a) (kVelocity[i][a] > 0 ? lhi : llo)[a] += kVelocity[i][a];
+    for (PetscInt k = bin_begin_[r], e = k + bin_count_[r]; k < e; ++k) {
+      const PetscInt t = bin_items_[k];
+      const Placed &l0 = layout_[t];
+      if (l0.body != b) continue;
+      if (l0.hi[0] + kSlack < llo[0] || l0.lo[0] - kSlack > lhi[0] || l0.hi[1] + kSlack < llo[1] ||
+          l0.lo[1] - kSlack > lhi[1] || l0.hi[2] + kSlack < llo[2] || l0.lo[2] - kSlack > lhi[2])
+        continue;
+      const double n1 = std::fabs(l0.n[0]) + std::fabs(l0.n[1]) + std::fabs(l0.n[2]);
+      const double so = l0.n[0] * o[0] + l0.n[1] * o[1] + l0.n[2] * o[2] - l0.d;
+      const double se = so + l0.n[0] * kVelocity[i][0] + l0.n[1] * kVelocity[i][1] + l0.n[2] * kVelocity[i][2];
+      // Beyond kSlack |n0|_1, a margin for rounding and for crossings kEndTolerance past the ends.
+      const double reach = n1 * (kSlack + 1e-6 * (1.0 + std::fabs(o[0]) + std::fabs(o[1]) + std::fabs(o[2])));
+      if ((so > reach && se > reach) || (so < -reach && se < -reach)) continue;
+      out->cand_items.push_back(t);
     }
+    out->cand_begin.push_back(static_cast<PetscInt>(out->cand_items.size()));
   }
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode SurfaceLattice::EvaluateLinks(bool full) {
+PetscErrorCode SurfaceLattice::CollectLinks() {
   PetscFunctionBeginUser;
-  if (full) {
-    link_winner_.assign(links_.size(), -1);
-    link_margin_.assign(links_.size(), -1.0);
-    link_motion_.assign(links_.size(), motion_total_);
+  ++link_collections_;
+  set_.Clear();
+  for (PetscInt r : near_list_) PetscCall(AppendLinksFrom(r, &set_));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SurfaceLattice::CollectLinksNear(const std::vector<PetscInt> &changed) {
+  PetscFunctionBeginUser;
+  // A link from r along c_i depends on the states of r and r + c_i only.
+  std::vector<PetscInt> sources;
+  for (PetscInt r : changed) {
+    const PetscInt c[3] = {r % dim_[0], (r / dim_[0]) % dim_[1], r / (dim_[0] * dim_[1])};
+    for (int i = 0; i < kQ; ++i) {
+      bool in = true;
+      for (int a = 0; a < 3; ++a) in &= c[a] - kVelocity[i][a] >= 0 && c[a] - kVelocity[i][a] < dim_[a];
+      if (in) sources.push_back(Linear(c[0] - kVelocity[i][0], c[1] - kVelocity[i][1], c[2] - kVelocity[i][2]));
+    }
   }
+  std::sort(sources.begin(), sources.end());
+  sources.erase(std::unique(sources.begin(), sources.end()), sources.end());
+  // Merge in node order: the kept links, and the affected nodes' links collected afresh.
+  LinkSet &out = spare_;
+  out.Clear();
+  const size_t nl = set_.links.size();
+  size_t l = 0;
+  for (PetscInt r : sources) {
+    for (; l < nl && set_.source[l] < r; ++l) out.Append(set_, l);
+    for (; l < nl && set_.source[l] == r; ++l) {
+    }
+    PetscCall(AppendLinksFrom(r, &out));
+  }
+  for (; l < nl; ++l) out.Append(set_, l);
+  std::swap(set_, spare_);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SurfaceLattice::EvaluateLinks() {
+  PetscFunctionBeginUser;
   // The tests one candidate goes through; true when it crosses the link before `best` (then `best`
   // is updated). On a miss, *clearance is a lower bound on the distance between the link and the
   // triangle (0 when there is no such bound, or when it is a crossing behind `best`).
@@ -736,19 +789,19 @@ PetscErrorCode SurfaceLattice::EvaluateLinks(bool full) {
   };
   // Below this a clearance is not trusted to decide a floating-point predicate.
   constexpr double kClearanceFloor = 1e-7;
-  for (size_t l = 0; l < links_.size(); ++l) {
-    CutLink &best = links_[l];
+  for (size_t l = 0; l < set_.links.size(); ++l) {
+    CutLink &best = set_.links[l];
     const int i = best.dir;
-    const Vec3 &o = link_origin_[l];
+    const Vec3 &o = set_.origin[l];
     Vec3 llo = o, lhi = o;
     for (int a = 0; a < 3; ++a) (kVelocity[i][a] > 0 ? lhi : llo)[a] += kVelocity[i][a];
-    // Every other candidate was at least link_margin_ from the link when it was last searched, and no
+    // Every other candidate was at least set_.margin from the link when it was last searched, and no
     // point of the surface has moved as far since: they still miss, and the link's crossing is on
     // the same triangle, found by the same tests as in a full search (the same result, bit for bit).
-    if (link_winner_[l] >= 0 && motion_total_ - link_motion_[l] < link_margin_[l]) {
+    if (set_.winner[l] >= 0 && motion_total_ - set_.motion[l] < set_.margin[l]) {
       double clearance;
       best.q = PETSC_MAX_REAL;
-      if (test(link_winner_[l], o, llo, lhi, &best, &clearance)) {
+      if (test(set_.winner[l], o, llo, lhi, &best, &clearance)) {
         best.q = std::min(1.0, std::max(kMinQ, best.q));
         continue;
       }
@@ -757,10 +810,10 @@ PetscErrorCode SurfaceLattice::EvaluateLinks(bool full) {
     best.tri = -1;
     PetscInt winner = -1, crossings = 0;
     double nearest = PETSC_MAX_REAL;  // smallest clearance of the candidates that do not cross
-    for (PetscInt k = cand_begin_[l]; k < cand_begin_[l + 1]; ++k) {
+    for (PetscInt k = set_.cand_begin[l]; k < set_.cand_begin[l + 1]; ++k) {
       double clearance;
-      const bool crosses = test(cand_items_[k], o, llo, lhi, &best, &clearance);
-      if (crosses) winner = cand_items_[k];
+      const bool crosses = test(set_.cand_items[k], o, llo, lhi, &best, &clearance);
+      if (crosses) winner = set_.cand_items[k];
       if (crosses || clearance == 0) ++crossings;  // a crossing (or no bound): searched again next time
       else nearest = std::min(nearest, clearance);
     }
@@ -770,9 +823,9 @@ PetscErrorCode SurfaceLattice::EvaluateLinks(bool full) {
                "closed (check the mesh's boundary facets)",
                best.node[0], best.node[1], best.node[2], i, (int)best.body);
     best.q = std::min(1.0, std::max(kMinQ, best.q));
-    link_winner_[l] = crossings == 1 ? winner : -1;
-    link_margin_[l] = crossings == 1 ? nearest - kClearanceFloor : -1.0;
-    link_motion_[l] = motion_total_;
+    set_.winner[l] = crossings == 1 ? winner : -1;
+    set_.margin[l] = crossings == 1 ? nearest - kClearanceFloor : -1.0;
+    set_.motion[l] = motion_total_;
   }
   PetscFunctionReturn(0);
 }
@@ -880,13 +933,17 @@ PetscErrorCode SurfaceLattice::Update(const TriangleSurface &s, double motion) {
   PetscCall(ReclassifyNear());
   PetscCall(FindFlipped(old_state));
   // The link set depends only on the node states and the near flags: it is kept unless either changed.
-  bool changed = relaid || cand_begin_.size() != links_.size() + 1;
-  for (size_t i = 0; i < swept_.size() && !changed; ++i) changed = old_state[i] != state_[swept_[i]];
+  // When only node states changed, only the links next to those nodes.
+  const bool recollect = relaid || set_.cand_begin.size() != set_.links.size() + 1;
+  std::vector<PetscInt> changed;
+  for (size_t i = 0; i < swept_.size(); ++i)
+    if (old_state[i] != state_[swept_[i]]) changed.push_back(swept_[i]);
   t0 = MPI_Wtime();
   seconds_.classify += t0 - t1;
   motion_total_ += motion;
-  if (changed) PetscCall(CollectLinks());
-  PetscCall(EvaluateLinks(changed));
+  if (recollect) PetscCall(CollectLinks());
+  else if (!changed.empty()) PetscCall(CollectLinksNear(changed));
+  PetscCall(EvaluateLinks());
   seconds_.links += MPI_Wtime() - t0;
   PetscFunctionReturn(0);
 }

@@ -100,7 +100,7 @@ class SurfaceLattice {
   // only the triangles that reach the region.
   PetscErrorCode Update(const TriangleSurface &s, double motion = 0.5);
 
-  const std::vector<CutLink> &Links() const { return links_; }
+  const std::vector<CutLink> &Links() const { return set_.links; }
   const std::vector<FlippedNode> &Covered() const { return covered_; }
   const std::vector<FlippedNode> &Uncovered() const { return uncovered_; }
   // Body id at a global node index inside the region (wrapped or not), -1 for fluid.
@@ -123,6 +123,22 @@ class SurfaceLattice {
   const LatticeBox &Box() const { return box_; }
 
  private:
+  // The links and what is kept with each: the position of its fluid node (region coordinates) and
+  // its region index; its candidate placed triangles cand_items[cand_begin[l] .. cand_begin[l + 1]);
+  // from its last full search, the placed triangle it crossed (-1: search again), the smallest
+  // distance of any other candidate to it, and motion_total_ then. Ordered by fluid node, then
+  // direction.
+  struct LinkSet {
+    std::vector<CutLink> links;
+    std::vector<Vec3> origin;
+    std::vector<PetscInt> source;
+    std::vector<PetscInt> cand_begin{0}, cand_items;
+    std::vector<PetscInt> winner;
+    std::vector<double> margin, motion;
+    void Clear();
+    // Appends link l of `from` with its candidates and search state.
+    void Append(const LinkSet &from, size_t l);
+  };
   struct Placed {  // a triangle, or its periodic image, near the region
     std::array<Vec3, 3> p;
     Vec3 lo, hi;  // bounding box
@@ -148,10 +164,16 @@ class SurfaceLattice {
   PetscErrorCode ReclassifyNear();
   // Link set from the node states, with each link's candidate triangles (layout boxes).
   PetscErrorCode CollectLinks();
+  // The same after the nodes `changed` (region indices, sorted) changed state and nothing else did:
+  // only the links from those nodes and their neighbours are collected again, the others are kept
+  // with their search state.
+  PetscErrorCode CollectLinksNear(const std::vector<PetscInt> &changed);
+  // Appends the links of owned fluid region node r (none unless it may own a link) to `out`.
+  PetscErrorCode AppendLinksFrom(PetscInt r, LinkSet *out) const;
   // q, triangle and weights of every collected link at the current triangle positions. A link whose
-  // other candidates all missed it by more than the surface has moved since (link_margin_) tests
-  // only the triangle it crossed; `full` searches every candidate of every link.
-  PetscErrorCode EvaluateLinks(bool full);
+  // other candidates all missed it by more than the surface has moved since (LinkSet::margin) tests
+  // only the triangle it crossed; a new link searches all its candidates.
+  PetscErrorCode EvaluateLinks();
   // Covered and uncovered owned nodes among swept_, whose states before the update are old_state.
   PetscErrorCode FindFlipped(const std::vector<int32_t> &old_state);
   bool ClosestOnBody(PetscInt r, PetscInt body, FlippedNode *out) const;
@@ -187,14 +209,7 @@ class SurfaceLattice {
   mutable std::vector<PetscInt> stamp_;
   mutable PetscInt stamp_value_ = 0;
   std::vector<Placed> layout_;  // the placed triangles at layout time
-  std::vector<CutLink> links_;
-  std::vector<Vec3> link_origin_;  // position of each link's fluid node (region coordinates)
-  // Candidate placed triangles of link l: cand_items_[cand_begin_[l] .. cand_begin_[l + 1]).
-  std::vector<PetscInt> cand_begin_, cand_items_;
-  // Per link, from its last full search: the placed triangle it crossed (-1: search again), the
-  // smallest distance of any other candidate to it, and motion_total_ then.
-  std::vector<PetscInt> link_winner_;
-  std::vector<double> link_margin_, link_motion_;
+  LinkSet set_, spare_;  // spare_: the buffers the next partial re-collection writes into
   double motion_total_ = 0;  // sum of the motion bounds given to Update since Setup
   std::vector<FlippedNode> covered_, uncovered_;
   PetscInt reclassified_ = 0, layout_builds_ = 0, link_collections_ = 0;
