@@ -38,8 +38,10 @@ PetscErrorCode Progress::Update(PetscInt step) {
   const std::string eta = rate > 0 && total_ > step ? FormatDuration((total_ - step) / rate) : "-";
   char thr[64] = "";
   if (work_ > 0) std::snprintf(thr, sizeof thr, ", %.1f %s", rate * work_ * scale_, unit_.c_str());
-  PetscCall(PetscPrintf(PETSC_COMM_SELF, "  step %" PetscInt_FMT "/%" PetscInt_FMT " (%.1f%%)  t = %.4g s  ETA %s  %.1f steps/s%s\n",
-                        step, total_, pct, step * dt_, eta.c_str(), rate, thr));
+  char time[48] = "";
+  if (dt_ > 0) std::snprintf(time, sizeof time, "  t = %.4g s", step * dt_);
+  PetscCall(PetscPrintf(PETSC_COMM_SELF, "  step %" PetscInt_FMT "/%" PetscInt_FMT " (%.1f%%)%s  ETA %s  %.1f steps/s%s\n",
+                        step, total_, pct, time, eta.c_str(), rate, thr));
   PetscFunctionReturn(0);
 }
 

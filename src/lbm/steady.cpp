@@ -20,7 +20,7 @@ PetscErrorCode RunSteady(LatticeFluid &lf, const SteadyControl &c, const std::fu
                          SteadyResult *result) {
   PetscFunctionBeginUser;
   const PetscInt *n = lf.Size();
-  Progress progress(lf.Comm(), c.max_steps, 1.0, (double)n[0] * n[1] * n[2], "MLUPS", 1e-6, progress_interval);
+  Progress progress(lf.Comm(), c.max_steps, 0.0, (double)n[0] * n[1] * n[2], "MLUPS", 1e-6, progress_interval);
   double previous = 0.0;
   bool have_previous = false;
   *result = SteadyResult();
