@@ -26,5 +26,16 @@ lbfe_add_validation(coupling_too_fast TIMEOUT 60 ARGS -scene moving-sphere ${CPL
 
 # Clamped deformable fibre (d = 8, L = 24 lu) in a channel cross flow: the coupled steady tip
 # deflection equals the static FE fibre loaded by the time-averaged coupling forces (measured 1e-7).
+# The 1:1 run also pins its tip deflection and drag (0.1341135, 0.2646180), the values the runs with
+# several LB steps per FE step below are held to.
 lbfe_add_validation(coupling_fibre_in_flow TIMEOUT 300 ARGS -scene fibre-in-flow -steps 2000
-                    CHECKS tip_deflection~rel:0.01 drag>0)
+                    CHECKS tip_deflection~rel:0.01 drag>0 tip_deflection=0.1341135:1.3e-6 drag=0.2646180:2.6e-6)
+
+# Several LB steps per FE step (the FE step k times longer, link forces averaged over its k LB
+# steps) give the 1:1 steady state: tip deflection and drag within 1e-5 of the 1:1 run (measured
+# 1.2e-7 at k = 2, 3.6e-7 at k = 4), and the coupled fibre still matches its static reference.
+foreach(k 2 4)
+  lbfe_add_validation(coupling_fibre_in_flow_lb${k}_per_fe TIMEOUT 120
+                      ARGS -scene fibre-in-flow -steps 2000 -coupling_lb_steps_per_fe ${k}
+                      CHECKS tip_deflection=0.1341135:1.3e-6 drag=0.2646180:2.6e-6 tip_deflection~rel:0.01)
+endforeach()
