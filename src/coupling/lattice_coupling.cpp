@@ -132,16 +132,20 @@ PetscErrorCode LatticeCoupling::CollectLinkForces() {
   // populations' share of F_b). It is removed: on a closed staircase it cancels exactly (along each
   // direction there are as many fluid->solid as solid->fluid steps), and where a body meets a wall
   // (a clamped fibre's foot) the wall carries it, not the body.
+  // One pass: each link's force is spread (as SpreadLinkForces does) and summed in link order.
   const double rho0 = fluid_->Params().rho0;
-  std::vector<Vec3> &force = link_force_;
-  force.resize(f.size());
+  double p0[kQ][3];
+  for (int b = 0; b < kQ; ++b)
+    for (int a = 0; a < 3; ++a) p0[b][a] = 2.0 * lbm::kW[b] * rho0 * kVelocity[b][a];
+  Vec3 *vf = vertex_force_.data();
   for (size_t l = 0; l < f.size(); ++l) {
-    const int b = links[l].dir;
-    for (int a = 0; a < 3; ++a) force[l][a] = f[l][a] - 2.0 * lbm::kW[b] * rho0 * kVelocity[b][a];
+    const CutLink &L = links[l];
+    const double F[3] = {f[l][0] - p0[L.dir][0], f[l][1] - p0[L.dir][1], f[l][2] - p0[L.dir][2]};
+    const auto &tri = local_.tri[L.tri];
+    for (int j = 0; j < 3; ++j)
+      for (int a = 0; a < 3; ++a) vf[tri[j]][a] += L.w[j] * F[a];
+    for (int a = 0; a < 3; ++a) total_[a] += F[a];
   }
-  SpreadLinkForces(local_, links, force, &vertex_force_);
-  for (const auto &x : force)
-    for (int a = 0; a < 3; ++a) total_[a] += x[a];
   ++collected_steps_;
   PetscFunctionReturn(0);
 }

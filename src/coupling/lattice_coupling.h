@@ -84,8 +84,8 @@ class LatticeCoupling {
   TriangleSurface local_;
   std::vector<Vec3> vertex_force_;  // accumulated impulse per local vertex
   // Per-step buffers, kept so that a step allocates nothing: link velocities, the links as the fluid
-  // takes them, link forces less the reference pressure.
-  std::vector<Vec3> link_velocity_, link_force_;
+  // takes them.
+  std::vector<Vec3> link_velocity_;
   std::vector<lbm::CutLink> fluid_links_;
   Vec3 total_{0, 0, 0};             // accumulated impulse on this rank
   PetscInt collected_steps_ = 0;

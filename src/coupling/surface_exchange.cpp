@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <numeric>
 
 namespace lbfe::coupling {
@@ -11,8 +10,9 @@ namespace {
 constexpr int kTriangleDoubles = 4 + 18;  // 3 vertex ids, body, then x and v of each vertex
 constexpr int kForceDoubles = 4;          // vertex id, force
 
-PetscErrorCode AllToAll(MPI_Comm comm, const std::vector<std::vector<double>> &send, std::vector<double> *recv,
-                        std::vector<int> *recv_counts) {
+// `flat`: scratch for the packed send buffer (kept by the caller so that a step allocates nothing).
+PetscErrorCode AllToAll(MPI_Comm comm, const std::vector<std::vector<double>> &send, std::vector<double> *flat_buffer,
+                        std::vector<double> *recv, std::vector<int> *recv_counts) {
   PetscMPIInt size;
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_size(comm, &size));
@@ -23,7 +23,8 @@ PetscErrorCode AllToAll(MPI_Comm comm, const std::vector<std::vector<double>> &s
     sd[r] = sd[r - 1] + sc[r - 1];
     rd[r] = rd[r - 1] + rc[r - 1];
   }
-  std::vector<double> flat(static_cast<size_t>(sd[size - 1]) + sc[size - 1]);
+  std::vector<double> &flat = *flat_buffer;
+  flat.resize(static_cast<size_t>(sd[size - 1]) + sc[size - 1]);
   for (int r = 0; r < size; ++r) std::copy(send[r].begin(), send[r].end(), flat.begin() + sd[r]);
   recv->resize(static_cast<size_t>(rd[size - 1]) + rc[size - 1]);
   PetscCallMPI(MPI_Alltoallv(flat.data(), sc.data(), sd.data(), MPI_DOUBLE, recv->data(), rc.data(), rd.data(),
@@ -113,7 +114,9 @@ PetscErrorCode SurfaceExchange::Route(const SourceSurface &mine, bool whole_bodi
     }
     return true;
   };
-  std::vector<std::vector<double>> send(size_);
+  std::vector<std::vector<double>> &send = send_;
+  send.resize(size_);
+  for (auto &b : send) b.clear();
   for (size_t t = 0; t < nt; ++t)
     for (int r = 0; r < size_; ++r) {
       if (!reaches(&lo[3 * t], &hi[3 * t], r)) continue;
@@ -125,9 +128,9 @@ PetscErrorCode SurfaceExchange::Route(const SourceSurface &mine, bool whole_bodi
       for (int k = 0; k < 3; ++k)
         for (int a = 0; a < 3; ++a) buf.push_back(mine.v[idx[t][k]][a]);
     }
-  std::vector<double> recv;
+  std::vector<double> &recv = recv_;
   std::vector<int> counts;
-  PetscCall(AllToAll(comm_, send, &recv, &counts));
+  PetscCall(AllToAll(comm_, send, &flat_, &recv, &counts));
 
   // The same triangles from the same ranks in the same order as last time: the same local surface,
   // with new positions and velocities.
@@ -216,27 +219,35 @@ PetscErrorCode SurfaceExchange::ReturnForces(const std::vector<Vec3> &force, std
   PetscFunctionBeginUser;
   PetscCheck(force.size() == local_gid_.size(), PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ,
              "ReturnForces: %zu forces for %zu local vertices", force.size(), local_gid_.size());
-  std::vector<std::vector<double>> send(size_);
+  std::vector<std::vector<double>> &send = send_;
+  send.resize(size_);
+  for (auto &b : send) b.clear();
   for (size_t j = 0; j < force.size(); ++j) {
     if (force[j][0] == 0 && force[j][1] == 0 && force[j][2] == 0) continue;
     auto &buf = send[local_source_[j]];
     buf.push_back(static_cast<double>(local_gid_[j]));
     buf.insert(buf.end(), force[j].begin(), force[j].end());
   }
-  std::vector<double> recv;
+  std::vector<double> &recv = recv_;
   std::vector<int> counts;
-  PetscCall(AllToAll(comm_, send, &recv, &counts));
-  // Summed in rank order, then by id: the same order whatever the partition of the senders.
-  std::map<PetscInt, Vec3> sum;
-  for (size_t o = 0; o < recv.size(); o += kForceDoubles) {
-    Vec3 &s = sum.try_emplace(static_cast<PetscInt>(recv[o]), Vec3{0, 0, 0}).first->second;
-    for (int a = 0; a < 3; ++a) s[a] += recv[o + 1 + a];
-  }
+  PetscCall(AllToAll(comm_, send, &flat_, &recv, &counts));
+  // Summed in rank order, then by id: the same order whatever the partition of the senders (a
+  // stable sort by id keeps the arrival order among the copies of one id).
+  const size_t nrecv = recv.size() / kForceDoubles;
+  std::vector<std::pair<PetscInt, size_t>> order(nrecv);
+  for (size_t m = 0; m < nrecv; ++m) order[m] = {static_cast<PetscInt>(recv[kForceDoubles * m]), m};
+  std::stable_sort(order.begin(), order.end(),
+                   [](const std::pair<PetscInt, size_t> &a, const std::pair<PetscInt, size_t> &b) {
+                     return a.first < b.first;
+                   });
   ids->clear();
   forces->clear();
-  for (const auto &[g, f] : sum) {
-    ids->push_back(g);
-    forces->push_back(f);
+  for (const auto &[g, m] : order) {
+    if (ids->empty() || ids->back() != g) {
+      ids->push_back(g);
+      forces->push_back({0, 0, 0});
+    }
+    for (int a = 0; a < 3; ++a) forces->back()[a] += recv[kForceDoubles * m + 1 + a];
   }
   PetscFunctionReturn(0);
 }

@@ -64,6 +64,9 @@ class SurfaceExchange {
   std::vector<std::array<PetscInt, 3>> local_tri_;
   std::vector<PetscInt> local_body_;
   PetscInt received_ = 0;
+  // Message buffers kept between calls (no allocation per step).
+  std::vector<std::vector<double>> send_;
+  std::vector<double> flat_, recv_;
 };
 
 }  // namespace lbfe::coupling
