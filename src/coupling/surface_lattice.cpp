@@ -158,7 +158,8 @@ bool CrossLineInFrame(const Vec3 &o, const int d[3], const LineFrame &f, const s
   double s[3];
   for (int k = 0; k < 3; ++k) {
     const double P[3] = {p[k][0] - o[0], p[k][1] - o[1], p[k][2] - o[2]};
-    s[k] = (d[0] * P[0] + d[1] * P[1] + d[2] * P[2]) / f.dd;
+    const double dp = d[0] * P[0] + d[1] * P[1] + d[2] * P[2];
+    s[k] = f.dd == 1 ? dp : f.dd == 2 ? 0.5 * dp : dp / f.dd;  // x / 2 == 0.5 x exactly
   }
   *w = {E[0] / det, E[1] / det, E[2] / det};
   *t = (*w)[0] * s[0] + (*w)[1] * s[1] + (*w)[2] * s[2];
@@ -745,8 +746,11 @@ PetscErrorCode SurfaceLattice::EvaluateLinks() {
   // The tests one candidate goes through; true when it crosses the link before `best` (then `best`
   // is updated). On a miss, *clearance is a lower bound on the distance between the link and the
   // triangle (0 when there is no such bound, or when it is a crossing behind `best`).
-  auto test = [&](PetscInt c, const Vec3 &o, const Vec3 &llo, const Vec3 &lhi, CutLink *best,
-                  double *clearance) -> bool {
+  // `known`: the triangle is the one the link crossed at its last full search, and the others are
+  // known to miss; the plane test is skipped (it never rejects a crossing with t in [-kEndTolerance,
+  // 1 + kEndTolerance]: there |so| or |se| <= kEndTolerance |n.c| <= margin).
+  auto test = [&](PetscInt c, const Vec3 &o, const Vec3 &llo, const Vec3 &lhi, CutLink *best, double *clearance,
+                  bool known) -> bool {
     const Placed &pl = placed_[c];
     const int i = best->dir;
     *clearance = 0;
@@ -755,6 +759,19 @@ PetscErrorCode SurfaceLattice::EvaluateLinks() {
     if (gap > 0) {
       *clearance = gap;
       return false;
+    }
+    double tc;
+    Vec3 w;
+    if (known) {
+      if (!CrossLineInFrame(o, kVelocity[i], kFrames.f[i], pl.p, &tc, &w, nullptr) || tc < -kEndTolerance ||
+          tc > 1 + kEndTolerance)
+        return false;
+      best->q = tc;
+      best->tri = pl.tri;
+      best->w = w;
+      const Vec3 x = Combine(pl.p, w);
+      for (int a = 0; a < 3; ++a) best->point[a] = x[a] - pl.shift[a];
+      return true;
     }
     // Both ends clearly on one side of the triangle's plane: no crossing. Only a quick reject; the
     // margin leaves every near-plane case to the watertight test.
@@ -772,8 +789,6 @@ PetscErrorCode SurfaceLattice::EvaluateLinks() {
       *clearance = plane_clearance();
       return false;
     }
-    double tc;
-    Vec3 w;
     if (!CrossLineInFrame(o, kVelocity[i], kFrames.f[i], pl.p, &tc, &w, clearance)) return false;
     if (tc < -kEndTolerance || tc > 1 + kEndTolerance) {
       *clearance = plane_clearance();
@@ -801,7 +816,7 @@ PetscErrorCode SurfaceLattice::EvaluateLinks() {
     if (set_.winner[l] >= 0 && motion_total_ - set_.motion[l] < set_.margin[l]) {
       double clearance;
       best.q = PETSC_MAX_REAL;
-      if (test(set_.winner[l], o, llo, lhi, &best, &clearance)) {
+      if (test(set_.winner[l], o, llo, lhi, &best, &clearance, true)) {
         best.q = std::min(1.0, std::max(kMinQ, best.q));
         continue;
       }
@@ -812,7 +827,7 @@ PetscErrorCode SurfaceLattice::EvaluateLinks() {
     double nearest = PETSC_MAX_REAL;  // smallest clearance of the candidates that do not cross
     for (PetscInt k = set_.cand_begin[l]; k < set_.cand_begin[l + 1]; ++k) {
       double clearance;
-      const bool crosses = test(set_.cand_items[k], o, llo, lhi, &best, &clearance);
+      const bool crosses = test(set_.cand_items[k], o, llo, lhi, &best, &clearance, false);
       if (crosses) winner = set_.cand_items[k];
       if (crosses || clearance == 0) ++crossings;  // a crossing (or no bound): searched again next time
       else nearest = std::min(nearest, clearance);
