@@ -713,6 +713,7 @@ PetscErrorCode SurfaceLattice::CollectLinks() {
 
 PetscErrorCode SurfaceLattice::CollectLinksNear(const std::vector<PetscInt> &changed) {
   PetscFunctionBeginUser;
+  ++partial_collections_;
   // A link from r along c_i depends on the states of r and r + c_i only.
   std::vector<PetscInt> sources;
   for (PetscInt r : changed) {
@@ -821,6 +822,7 @@ PetscErrorCode SurfaceLattice::EvaluateLinks() {
         continue;
       }
     }
+    ++full_searches_;
     best.q = PETSC_MAX_REAL;
     best.tri = -1;
     PetscInt winner = -1, crossings = 0;

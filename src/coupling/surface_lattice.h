@@ -112,6 +112,10 @@ class SurfaceLattice {
   // Bin/flag layouts built and link sets collected since Setup (a measure of the reuse).
   PetscInt LayoutBuilds() const { return layout_builds_; }
   PetscInt LinkCollections() const { return link_collections_; }
+  // Partial re-collections (links next to flipped nodes only) and links searched over all their
+  // candidates, since Setup.
+  PetscInt PartialCollections() const { return partial_collections_; }
+  PetscInt FullSearches() const { return full_searches_; }
   // Seconds spent in Update since Setup: placing the triangles and (when needed) the layout; the node
   // states and flipped nodes; the link set and its crossings.
   struct UpdateSeconds {
@@ -212,7 +216,8 @@ class SurfaceLattice {
   LinkSet set_, spare_;  // spare_: the buffers the next partial re-collection writes into
   double motion_total_ = 0;  // sum of the motion bounds given to Update since Setup
   std::vector<FlippedNode> covered_, uncovered_;
-  PetscInt reclassified_ = 0, layout_builds_ = 0, link_collections_ = 0;
+  PetscInt reclassified_ = 0, layout_builds_ = 0, link_collections_ = 0, partial_collections_ = 0,
+           full_searches_ = 0;
   UpdateSeconds seconds_;
   bool built_ = false;
 };

@@ -388,4 +388,125 @@ TEST(CouplingSurfaceLattice, IncrementalUpdateEqualsAFreshBuildOnAMovingDeformin
 }
 
 
+TEST(CouplingSurfaceLattice, CreepingSurfaceWithItsMotionBoundEqualsAFreshBuild) {
+  // The coupled runs pass Update the step's largest vertex motion: only nodes within it of the
+  // surface are re-classified, links next to flipped nodes alone are re-collected, and a link only
+  // re-tests the triangle it crossed while its other candidates stay farther than the motion since
+  // its last full search. A sphere creeping by up to 0.004 per step while it bends (nodes flip every
+  // few steps) must still give, every step, the states, links (to the bit) and flipped nodes of a
+  // fresh Build, on the whole box and on a rank's half of it.
+  const PetscInt n = 24;
+  LatticeBox half = WholeBox(n, true);
+  half.lo = {0, 0, 12};
+  for (const LatticeBox &box : {WholeBox(n, true), half}) {
+    TriangleSurface s;
+    lbfe::coupling::AppendIcosphere({11.3, 11.9, 12.2}, 5.1, 3, 0, &s);
+    const std::vector<Vec3> x0 = s.x;
+    SurfaceLattice moving;
+    ASSERT_EQ(moving.Setup(box), 0);
+    ASSERT_EQ(moving.Build(s), 0);
+    const int steps = 60;
+    size_t link_steps = 0;
+    int flips = 0;
+    PetscInt reclassified = 0;
+    for (int step = 1; step <= steps; ++step) {
+      const double drift = 0.003 * step, bend = 0.0005 * step;
+      const std::vector<Vec3> was = s.x;
+      for (size_t j = 0; j < s.x.size(); ++j) {
+        const Vec3 r{x0[j][0] - 11.3, x0[j][1] - 11.9, x0[j][2] - 12.2};
+        s.x[j] = x0[j];
+        s.x[j][0] += drift + bend * std::sin(0.5 * r[2]);
+        s.x[j][1] += 0.3 * bend * r[0] / 5.1;
+      }
+      double motion = 0;
+      for (size_t j = 0; j < s.x.size(); ++j) {
+        double d2 = 0;
+        for (int a = 0; a < 3; ++a) d2 += (s.x[j][a] - was[j][a]) * (s.x[j][a] - was[j][a]);
+        motion = std::max(motion, std::sqrt(d2));
+      }
+      std::vector<PetscInt> before(n * n * n);
+      for (PetscInt k = 0; k < n; ++k)
+        for (PetscInt j = 0; j < n; ++j)
+          for (PetscInt i = 0; i < n; ++i) before[(k * n + j) * n + i] = moving.BodyAt({i, j, k});
+      ASSERT_EQ(moving.Update(s, motion), 0) << "step " << step;
+      reclassified += moving.LastReclassified();
+      SurfaceLattice fresh;
+      ASSERT_EQ(fresh.Setup(box), 0);
+      ASSERT_EQ(fresh.Build(s), 0);
+      int differ = 0;
+      std::set<std::array<PetscInt, 3>> expect_cov, expect_unc, got_cov, got_unc;
+      for (PetscInt k = box.lo[2]; k < box.hi[2]; ++k)
+        for (PetscInt j = 0; j < n; ++j)
+          for (PetscInt i = 0; i < n; ++i) {
+            const PetscInt now = fresh.BodyAt({i, j, k}), old = before[(k * n + j) * n + i];
+            differ += moving.BodyAt({i, j, k}) != now;
+            if (old < 0 && now >= 0) expect_cov.insert({i, j, k});
+            if (old >= 0 && now < 0) expect_unc.insert({i, j, k});
+          }
+      EXPECT_EQ(differ, 0) << "step " << step;
+      for (const auto &f : moving.Covered()) got_cov.insert(f.node);
+      for (const auto &f : moving.Uncovered()) got_unc.insert(f.node);
+      EXPECT_EQ(got_cov, expect_cov) << "step " << step;
+      EXPECT_EQ(got_unc, expect_unc) << "step " << step;
+      flips += static_cast<int>(got_cov.size() + got_unc.size());
+      const auto &a = moving.Links(), &b = fresh.Links();
+      ASSERT_EQ(a.size(), b.size()) << "step " << step;
+      int mismatched = 0;
+      for (size_t l = 0; l < a.size(); ++l)
+        mismatched += a[l].node != b[l].node || a[l].dir != b[l].dir || a[l].q != b[l].q || a[l].tri != b[l].tri ||
+                      a[l].w != b[l].w || a[l].point != b[l].point || a[l].body != b[l].body;
+      EXPECT_EQ(mismatched, 0) << "step " << step;
+      link_steps += a.size();
+    }
+    // The cheap paths ran: nodes flipped and only their neighbourhoods were re-collected, most link
+    // evaluations re-tested one triangle (measured: 30 % searched all candidates, those of the start,
+    // of the two layouts the drift outgrew, and of crossings within the creep of a triangle's edge),
+    // and the band held a few nodes per step, not the surface.
+    EXPECT_GT(flips, 10);
+    EXPECT_GT(moving.PartialCollections(), 5);
+    EXPECT_LT(static_cast<double>(moving.FullSearches()), 0.4 * static_cast<double>(link_steps));
+    EXPECT_LT(reclassified, 20 * steps);
+  }
+}
+
+TEST(CouplingSurfaceLattice, SheetSlidingIntoALinkTakesOverItsCrossing) {
+  // A link whose crossed triangle stays crossed can still get an earlier crossing: a thin sheet of
+  // the same body (no node inside it) slides across the link between its fluid node and the face it
+  // crosses. The re-test of the crossed triangle alone must stop once the surface has moved as far
+  // as the sheet's distance from the link: every step equals a fresh Build, to the bit, and the link
+  // from node (5, 7, 7) along +x moves from the big box's face (q = 0.7) to the sheet (q = 0.2).
+  const LatticeBox box = WholeBox(16, true);
+  TriangleSurface s;
+  lbfe::coupling::AppendBox({6.2, 2.2, 2.2}, {12.2, 13.8, 13.8}, 6, 0, &s);
+  const size_t fixed = s.x.size();
+  lbfe::coupling::AppendBox({5.7, 7.55, 6.0}, {5.9, 10.55, 9.0}, 3, 0, &s);  // edge 0.05 from y = 7.5
+  SurfaceLattice moving;
+  ASSERT_EQ(moving.Setup(box), 0);
+  ASSERT_EQ(moving.Build(s), 0);
+  auto q_of_link = [](const SurfaceLattice &sl) {
+    for (const CutLink &l : sl.Links())
+      if (l.node == Index3{5, 7, 7} && l.dir == 1) return l.q;
+    return -1.0;
+  };
+  EXPECT_NEAR(q_of_link(moving), 0.7, 1e-12);
+  const double speed = 0.002;
+  for (int step = 1; step <= 40; ++step) {
+    for (size_t j = fixed; j < s.x.size(); ++j) s.x[j][1] -= speed;
+    ASSERT_EQ(moving.Update(s, speed), 0) << "step " << step;
+    SurfaceLattice fresh;
+    ASSERT_EQ(fresh.Setup(box), 0);
+    ASSERT_EQ(fresh.Build(s), 0);
+    EXPECT_TRUE(moving.Covered().empty() && moving.Uncovered().empty()) << "step " << step;
+    const auto &a = moving.Links(), &b = fresh.Links();
+    ASSERT_EQ(a.size(), b.size()) << "step " << step;
+    int mismatched = 0;
+    for (size_t l = 0; l < a.size(); ++l)
+      mismatched += a[l].node != b[l].node || a[l].dir != b[l].dir || a[l].q != b[l].q || a[l].tri != b[l].tri ||
+                    a[l].w != b[l].w || a[l].point != b[l].point;
+    EXPECT_EQ(mismatched, 0) << "step " << step;
+  }
+  EXPECT_NEAR(q_of_link(moving), 0.2, 1e-12);
+  EXPECT_EQ(moving.LayoutBuilds(), 1) << "the sheet moved 0.08 < kSlack: one layout throughout";
+}
+
 }  // namespace
