@@ -190,6 +190,8 @@ class FibreInFlowScene : public Scene {
     ctx.summary.Derived("links", (long long)coupled.Coupling().Counters().links);
     ctx.summary.Derived("link_collections", (long long)coupled.Coupling().Lattice().LinkCollections());
     ctx.summary.Derived("layout_builds", (long long)coupled.Coupling().Lattice().LayoutBuilds());
+    ctx.summary.Derived("partial_link_collections", (long long)coupled.Coupling().Lattice().PartialCollections());
+    ctx.summary.Derived("link_full_searches", (long long)coupled.Coupling().Lattice().FullSearches());
     PetscCall(VecDestroy(&Fsum));
     PetscCall(VecDestroy(&u_static));
     PetscFunctionReturn(0);
