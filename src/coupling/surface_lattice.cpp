@@ -111,7 +111,7 @@ const DirectionFrames kFrames;
 // bound on the distance between the line and the triangle (0 when there is none to give): the
 // projected distance of the line to the line of an edge the line passes outside of (the projection
 // along d does not increase distances).
-bool CrossLineInFrame(const Vec3 &o, const int d[3], const LineFrame &f, const std::array<Vec3, 3> &p, double *t,
+inline __attribute__((always_inline)) bool CrossLineInFrame(const Vec3 &o, const int d[3], const LineFrame &f, const std::array<Vec3, 3> &p, double *t,
                       Vec3 *w, double *clearance) {
   // Every vertex gets its projected coordinates (u, v) = (a.P, b.P) and its coordinate along the line
   // s = d.P/|d|^2 with P = p - o, computed the same way whichever triangle it belongs to.
@@ -751,7 +751,7 @@ PetscErrorCode SurfaceLattice::EvaluateLinks() {
   // known to miss; the plane test is skipped (it never rejects a crossing with t in [-kEndTolerance,
   // 1 + kEndTolerance]: there |so| or |se| <= kEndTolerance |n.c| <= margin).
   auto test = [&](PetscInt c, const Vec3 &o, const Vec3 &llo, const Vec3 &lhi, CutLink *best, double *clearance,
-                  bool known) -> bool {
+                  bool known) __attribute__((always_inline)) -> bool {
     const Placed &pl = placed_[c];
     const int i = best->dir;
     *clearance = 0;
