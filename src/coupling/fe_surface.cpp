@@ -11,8 +11,9 @@ PetscErrorCode SourceFromSolid(const fem::SolidSurface &surface, const MeshPlace
   const auto &u = surface.Displacements();
   const auto &v = surface.Velocities();
   PetscCheck(X.size() == 3 * ids.size() && u.size() == X.size() && v.size() == X.size(), PETSC_COMM_SELF,
-             PETSC_ERR_ORDER, "SolidSurface has %zu vertices but %zu/%zu/%zu position values: call Build and Update first",
-             ids.size(), X.size(), u.size(), v.size());
+             PETSC_ERR_ORDER,
+             "SolidSurface has %zu vertices but %zu/%zu/%zu position values: call Build and Update first", ids.size(),
+             X.size(), u.size(), v.size());
   out->vertex = ids;
   out->x.resize(ids.size());
   out->v.resize(ids.size());

@@ -31,9 +31,8 @@ class StageTimer {
 }  // namespace
 
 const char *CouplingStageName(CouplingStage s) {
-  static const char *names[kCouplingStages] = {"source",   "motion",    "route",       "place",
-                                               "classify", "links",     "cover",       "uncover",
-                                               "set_links", "link_forces", "return_forces"};
+  static const char *names[kCouplingStages] = {"source", "motion",  "route",     "place",       "classify",     "links",
+                                               "cover",  "uncover", "set_links", "link_forces", "return_forces"};
   return names[static_cast<int>(s)];
 }
 
@@ -55,10 +54,9 @@ PetscErrorCode ReadCouplingOptions(OptionsBlock &opts, CouplingParameters *p) {
   PetscCall(opts.Int("-coupling_lb_steps_per_fe", "LB steps per FE step (link forces averaged over them)",
                      &p->lb_steps_per_fe, 1));
   PetscCall(opts.Real("-coupling_max_motion",
-                      "largest surface motion per step, lattice spacings (above it the run stops)", &p->max_motion,
-                      0.0, 0.5, true));
-  PetscCall(opts.Int("-coupling_halo", "lattice nodes beyond each rank's block in the surface flags", &p->halo, 2,
-                     64));
+                      "largest surface motion per step, lattice spacings (above it the run stops)", &p->max_motion, 0.0,
+                      0.5, true));
+  PetscCall(opts.Int("-coupling_halo", "lattice nodes beyond each rank's block in the surface flags", &p->halo, 2, 64));
   PetscFunctionReturn(0);
 }
 

@@ -20,11 +20,11 @@
 namespace lbfe::coupling {
 
 struct CouplingParameters {
-  double l_fea = 2.0;           // intended FE element size / lattice spacing
-  double l_fea_tolerance = 0.5; // warn when the mean surface edge is off l_fea by more (relative)
-  PetscInt lb_steps_per_fe = 1; // LB steps per FE step (forces averaged over them)
-  double max_motion = 0.5;      // largest surface motion per FE step (lattice spacings)
-  PetscInt halo = 4;            // nodes beyond each rank's block kept in the node states
+  double l_fea = 2.0;            // intended FE element size / lattice spacing
+  double l_fea_tolerance = 0.5;  // warn when the mean surface edge is off l_fea by more (relative)
+  PetscInt lb_steps_per_fe = 1;  // LB steps per FE step (forces averaged over them)
+  double max_motion = 0.5;       // largest surface motion per FE step (lattice spacings)
+  PetscInt halo = 4;             // nodes beyond each rank's block kept in the node states
 };
 
 // -coupling_l_fea, -coupling_lb_steps_per_fe, -coupling_max_motion, -coupling_halo.
@@ -33,7 +33,7 @@ PetscErrorCode ReadCouplingOptions(OptionsBlock &opts, CouplingParameters *p);
 struct CouplingCounters {
   PetscInt links = 0, covered = 0, uncovered = 0;  // this rank, last Move (links: current)
   PetscInt received_triangles = 0;
-  double max_motion = 0;                           // lattice spacings, last Move (all ranks)
+  double max_motion = 0;  // lattice spacings, last Move (all ranks)
 };
 
 // Parts of the coupling's cost (everything that is neither the LB step nor the FE step), timed apart:
@@ -41,7 +41,18 @@ struct CouplingCounters {
 // triangles, node states and flipped nodes, the link set and crossings, covering, uncovering, the
 // links handed to the fluid, link forces after each LB step, forces back to the solid.
 enum class CouplingStage {
-  Source, Motion, Route, Place, Classify, Links, Cover, Uncover, SetLinks, LinkForces, ReturnForces, Count
+  Source,
+  Motion,
+  Route,
+  Place,
+  Classify,
+  Links,
+  Cover,
+  Uncover,
+  SetLinks,
+  LinkForces,
+  ReturnForces,
+  Count
 };
 constexpr int kCouplingStages = static_cast<int>(CouplingStage::Count);
 const char *CouplingStageName(CouplingStage s);
@@ -87,7 +98,7 @@ class LatticeCoupling {
   // takes them.
   std::vector<Vec3> link_velocity_;
   std::vector<lbm::CutLink> fluid_links_;
-  Vec3 total_{0, 0, 0};             // accumulated impulse on this rank
+  Vec3 total_{0, 0, 0};  // accumulated impulse on this rank
   PetscInt collected_steps_ = 0;
   std::vector<PetscInt> previous_ids_;  // source-side positions at the last Move (motion check)
   std::vector<Vec3> previous_x_;

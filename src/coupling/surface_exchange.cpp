@@ -236,10 +236,9 @@ PetscErrorCode SurfaceExchange::ReturnForces(const std::vector<Vec3> &force, std
   const size_t nrecv = recv.size() / kForceDoubles;
   std::vector<std::pair<PetscInt, size_t>> order(nrecv);
   for (size_t m = 0; m < nrecv; ++m) order[m] = {static_cast<PetscInt>(recv[kForceDoubles * m]), m};
-  std::stable_sort(order.begin(), order.end(),
-                   [](const std::pair<PetscInt, size_t> &a, const std::pair<PetscInt, size_t> &b) {
-                     return a.first < b.first;
-                   });
+  std::stable_sort(
+      order.begin(), order.end(),
+      [](const std::pair<PetscInt, size_t> &a, const std::pair<PetscInt, size_t> &b) { return a.first < b.first; });
   ids->clear();
   forces->clear();
   for (const auto &[g, m] : order) {

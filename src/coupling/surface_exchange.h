@@ -26,8 +26,8 @@ namespace lbfe::coupling {
 struct SourceSurface {
   std::vector<std::array<PetscInt, 3>> tri;  // global vertex ids
   std::vector<PetscInt> body;
-  std::vector<PetscInt> vertex;  // global ids of the vertices the triangles use, sorted
-  std::vector<Vec3> x, v;        // per entry of `vertex`, lattice units
+  std::vector<PetscInt> vertex;       // global ids of the vertices the triangles use, sorted
+  std::vector<Vec3> x, v;             // per entry of `vertex`, lattice units
   PetscInt Find(PetscInt gid) const;  // index in `vertex`, -1 if absent
 };
 

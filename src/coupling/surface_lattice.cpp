@@ -5,9 +5,9 @@
 
 namespace lbfe::coupling {
 
-const int kVelocity[kQ][3] = {{0, 0, 0},  {1, 0, 0},  {-1, 0, 0}, {0, 1, 0},  {0, -1, 0}, {0, 0, 1},  {0, 0, -1},
-                              {1, 1, 0},  {-1, -1, 0}, {1, -1, 0}, {-1, 1, 0}, {1, 0, 1},  {-1, 0, -1}, {1, 0, -1},
-                              {-1, 0, 1}, {0, 1, 1},  {0, -1, -1}, {0, 1, -1}, {0, -1, 1}};
+const int kVelocity[kQ][3] = {{0, 0, 0},  {1, 0, 0},   {-1, 0, 0},  {0, 1, 0},  {0, -1, 0}, {0, 0, 1},   {0, 0, -1},
+                              {1, 1, 0},  {-1, -1, 0}, {1, -1, 0},  {-1, 1, 0}, {1, 0, 1},  {-1, 0, -1}, {1, 0, -1},
+                              {-1, 0, 1}, {0, 1, 1},   {0, -1, -1}, {0, 1, -1}, {0, -1, 1}};
 const int kOpposite[kQ] = {0, 2, 1, 4, 3, 6, 5, 8, 7, 10, 9, 12, 11, 14, 13, 16, 15, 18, 17};
 
 namespace {
@@ -22,7 +22,9 @@ constexpr double kMinQ = 1e-6;
 // directions of the edge. It is the symbolic perturbation of the query point by (-eps, eps^2) in the
 // projected (u, w) plane, so it is consistent across all triangles seen along the same line, and
 // a line through a shared edge or vertex of a non-folded fan hits exactly one triangle.
-inline bool OwnsZeroEdge(double du, double dw) { return dw > 0 || (dw == 0 && du > 0); }
+inline bool OwnsZeroEdge(double du, double dw) {
+  return dw > 0 || (dw == 0 && du > 0);
+}
 
 // Closest point of triangle (a, b, c) to p, as barycentric weights (Ericson, Real-Time Collision
 // Detection, 5.1.5).
@@ -111,8 +113,9 @@ const DirectionFrames kFrames;
 // bound on the distance between the line and the triangle (0 when there is none to give): the
 // projected distance of the line to the line of an edge the line passes outside of (the projection
 // along d does not increase distances).
-inline __attribute__((always_inline)) bool CrossLineInFrame(const Vec3 &o, const int d[3], const LineFrame &f, const std::array<Vec3, 3> &p, double *t,
-                      Vec3 *w, double *clearance) {
+inline __attribute__((always_inline)) bool CrossLineInFrame(const Vec3 &o, const int d[3], const LineFrame &f,
+                                                            const std::array<Vec3, 3> &p, double *t, Vec3 *w,
+                                                            double *clearance) {
   // Every vertex gets its projected coordinates (u, v) = (a.P, b.P) and its coordinate along the line
   // s = d.P/|d|^2 with P = p - o, computed the same way whichever triangle it belongs to.
   const int ka = f.ka;
@@ -179,7 +182,8 @@ PetscErrorCode SurfaceLattice::Setup(const LatticeBox &box, PetscInt halo) {
   for (int a = 0; a < 3; ++a) {
     PetscCheck(box.n[a] > 0 && box.lo[a] >= 0 && box.hi[a] <= box.n[a] && box.lo[a] < box.hi[a], PETSC_COMM_SELF,
                PETSC_ERR_ARG_OUTOFRANGE,
-               "SurfaceLattice axis %d: owned nodes [%" PetscInt_FMT ", %" PetscInt_FMT ") must be a non-empty part of "
+               "SurfaceLattice axis %d: owned nodes [%" PetscInt_FMT ", %" PetscInt_FMT
+               ") must be a non-empty part of "
                "[0, %" PetscInt_FMT ")",
                a, box.lo[a], box.hi[a], box.n[a]);
   }
@@ -240,8 +244,8 @@ PetscInt SurfaceLattice::OwnedSolidCount() const {
 PetscErrorCode SurfaceLattice::Place(const TriangleSurface &s, bool whole_bodies) {
   PetscFunctionBeginUser;
   const size_t nt = s.tri.size();
-  PetscCheck(s.body.size() == nt, PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ,
-             "TriangleSurface: %zu triangles but %zu body ids", nt, s.body.size());
+  PetscCheck(s.body.size() == nt, PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ, "TriangleSurface: %zu triangles but %zu body ids",
+             nt, s.body.size());
   placed_.clear();
   // Region of interest in coordinates: the region's nodes plus one spacing (a link's reach).
   Vec3 rlo, rhi;
@@ -303,8 +307,8 @@ PetscErrorCode SurfaceLattice::Place(const TriangleSurface &s, bool whole_bodies
     // Insideness by parity needs each body image complete, not only its triangles in the region.
     PetscInt nb = 0;
     for (PetscInt b : s.body) {
-      PetscCheck(b >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "TriangleSurface: body id %" PetscInt_FMT
-                 " is negative; bodies are numbered from 0", b);
+      PetscCheck(b >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
+                 "TriangleSurface: body id %" PetscInt_FMT " is negative; bodies are numbered from 0", b);
       nb = std::max(nb, b + 1);
     }
     std::vector<Vec3> blo(nb, Vec3{PETSC_MAX_REAL, PETSC_MAX_REAL, PETSC_MAX_REAL}),
@@ -419,8 +423,8 @@ void SurfaceLattice::Layout() {
       for (PetscInt y = lo[1]; y <= hi[1]; ++y)
         for (PetscInt x = lo[0]; x <= hi[0]; ++x) {
           const PetscInt r = Linear(x, y, z);
-          const bool band = x >= in_lo[0] && x <= in_hi[0] && y >= in_lo[1] && y <= in_hi[1] && z >= in_lo[2] &&
-                            z <= in_hi[2];
+          const bool band =
+              x >= in_lo[0] && x <= in_hi[0] && y >= in_lo[1] && y <= in_hi[1] && z >= in_lo[2] && z <= in_hi[2];
           if (!near_[r]) near_list_.push_back(r);
           near_[r] |= band ? 3u : 2u;
         }
@@ -479,8 +483,10 @@ PetscErrorCode SurfaceLattice::ClassifyByColumns() {
       for (PetscInt z = 0; z < dim_[2]; ++z) {
         for (; next < c.size() && c[next].first < static_cast<double>(z); ++next) {
           auto it = std::find(inside.begin(), inside.end(), c[next].second);
-          if (it == inside.end()) inside.push_back(c[next].second);
-          else inside.erase(it);
+          if (it == inside.end())
+            inside.push_back(c[next].second);
+          else
+            inside.erase(it);
         }
         state_[Linear(x, y, z)] = inside.empty() ? kFluid : *std::min_element(inside.begin(), inside.end());
       }
@@ -531,8 +537,10 @@ void SurfaceLattice::ClassifyRun(PetscInt first, PetscInt last, bool from_below,
   std::vector<PetscInt> inside;
   auto toggle = [&](PetscInt b) {
     auto it = std::find(inside.begin(), inside.end(), b);
-    if (it == inside.end()) inside.push_back(b);
-    else inside.erase(it);
+    if (it == inside.end())
+      inside.push_back(b);
+    else
+      inside.erase(it);
   };
   const int32_t anchor = state_[from_below ? lower : upper];
   if (anchor >= 0) inside.push_back(anchor);
@@ -571,7 +579,8 @@ PetscErrorCode SurfaceLattice::ReclassifyNear() {
     while (e < band.size() && band[e] == band[e - 1] + 1 && band[e] / dim_[2] == band[b] / dim_[2]) ++e;
     const PetscInt col = band[b] / dim_[2], z0 = band[b] % dim_[2], z1 = band[e - 1] % dim_[2];
     const PetscInt first = z0 * sz + col, last = z1 * sz + col;
-    if (z0 > 0 && state_[first - sz] != kUnknown && z1 - z0 < 62) ClassifyRun(first, last, true, &tris, &crossings);
+    if (z0 > 0 && state_[first - sz] != kUnknown && z1 - z0 < 62)
+      ClassifyRun(first, last, true, &tris, &crossings);
     else if (z1 + 1 < dim_[2] && state_[last + sz] != kUnknown && z1 - z0 < 62)
       ClassifyRun(first, last, false, &tris, &crossings);
     else
@@ -619,8 +628,10 @@ PetscErrorCode SurfaceLattice::ReclassifyNear() {
       Vec3 w;
       if (!CrossLine(o, d, placed_[t].p, &tc, &w) || tc < 0 || tc >= static_cast<double>(best)) continue;
       auto it = std::find(inside.begin(), inside.end(), placed_[t].body);
-      if (it == inside.end()) inside.push_back(placed_[t].body);
-      else inside.erase(it);
+      if (it == inside.end())
+        inside.push_back(placed_[t].body);
+      else
+        inside.erase(it);
     }
     state_[r] = inside.empty() ? kFluid : *std::min_element(inside.begin(), inside.end());
   }
@@ -751,7 +762,8 @@ PetscErrorCode SurfaceLattice::EvaluateLinks() {
   // known to miss; the plane test is skipped (it never rejects a crossing with t in [-kEndTolerance,
   // 1 + kEndTolerance]: there |so| or |se| <= kEndTolerance |n.c| <= margin).
   auto test = [&](PetscInt c, const Vec3 &o, const Vec3 &llo, const Vec3 &lhi, CutLink *best, double *clearance,
-                  bool known) __attribute__((always_inline)) -> bool {
+                  bool known) __attribute__((always_inline))
+                  ->bool {
     const Placed &pl = placed_[c];
     const int i = best->dir;
     *clearance = 0;
@@ -831,8 +843,10 @@ PetscErrorCode SurfaceLattice::EvaluateLinks() {
       double clearance;
       const bool crosses = test(set_.cand_items[k], o, llo, lhi, &best, &clearance, false);
       if (crosses) winner = set_.cand_items[k];
-      if (crosses || clearance == 0) ++crossings;  // a crossing (or no bound): searched again next time
-      else nearest = std::min(nearest, clearance);
+      if (crosses || clearance == 0)
+        ++crossings;  // a crossing (or no bound): searched again next time
+      else
+        nearest = std::min(nearest, clearance);
     }
     PetscCheck(best.tri >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
                "link from fluid node (%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT
@@ -958,8 +972,10 @@ PetscErrorCode SurfaceLattice::Update(const TriangleSurface &s, double motion) {
   t0 = MPI_Wtime();
   seconds_.classify += t0 - t1;
   motion_total_ += motion;
-  if (recollect) PetscCall(CollectLinks());
-  else if (!changed.empty()) PetscCall(CollectLinksNear(changed));
+  if (recollect)
+    PetscCall(CollectLinks());
+  else if (!changed.empty())
+    PetscCall(CollectLinksNear(changed));
   PetscCall(EvaluateLinks());
   seconds_.links += MPI_Wtime() - t0;
   PetscFunctionReturn(0);

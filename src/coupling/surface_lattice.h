@@ -53,37 +53,37 @@ extern const int kOpposite[kQ];
 
 // A triangulated surface in lattice units (the FE boundary at its current position).
 struct TriangleSurface {
-  std::vector<Vec3> x;                      // vertex positions (unwrapped: may lie outside [0, n])
-  std::vector<Vec3> v;                      // vertex velocities (lattice units per step)
+  std::vector<Vec3> x;                       // vertex positions (unwrapped: may lie outside [0, n])
+  std::vector<Vec3> v;                       // vertex velocities (lattice units per step)
   std::vector<std::array<PetscInt, 3>> tri;  // vertex indices (orientation not required)
-  std::vector<PetscInt> body;               // body id >= 0 per triangle; each body's surface is closed
+  std::vector<PetscInt> body;                // body id >= 0 per triangle; each body's surface is closed
 };
 
 // The lattice and the part of it this rank owns.
 struct LatticeBox {
-  Index3 n{0, 0, 0};                        // nodes per axis; the domain spans [0, n]
+  Index3 n{0, 0, 0};  // nodes per axis; the domain spans [0, n]
   std::array<bool, 3> periodic{false, false, false};
-  Index3 lo{0, 0, 0}, hi{0, 0, 0};          // owned nodes [lo, hi), global indices
+  Index3 lo{0, 0, 0}, hi{0, 0, 0};  // owned nodes [lo, hi), global indices
 };
 
 // A link from fluid node `node` along c_dir into the solid.
 struct CutLink {
-  Index3 node;     // fluid node, global index in [0, n)
-  int dir;         // D3Q19 direction pointing into the solid
-  double q;        // crossing at node + q c_dir, q in (0, 1]
-  PetscInt tri;    // triangle crossed (index into the TriangleSurface)
-  Vec3 w;          // barycentric weights of the crossing on the triangle's vertices (sum 1)
-  Vec3 point;      // crossing point, in the coordinates of the triangle's vertices (torque arm)
+  Index3 node;   // fluid node, global index in [0, n)
+  int dir;       // D3Q19 direction pointing into the solid
+  double q;      // crossing at node + q c_dir, q in (0, 1]
+  PetscInt tri;  // triangle crossed (index into the TriangleSurface)
+  Vec3 w;        // barycentric weights of the crossing on the triangle's vertices (sum 1)
+  Vec3 point;    // crossing point, in the coordinates of the triangle's vertices (torque arm)
   PetscInt body;
 };
 
 // A node whose state changed in the last Update, with the surface point closest to it.
 struct FlippedNode {
-  Index3 node;     // global index in [0, n)
-  PetscInt body;   // the body that covered it (covered) or left it (uncovered)
+  Index3 node;    // global index in [0, n)
+  PetscInt body;  // the body that covered it (covered) or left it (uncovered)
   PetscInt tri;
-  Vec3 w;          // barycentric weights of the closest surface point
-  Vec3 point;      // that point, in the triangle's vertex coordinates
+  Vec3 w;      // barycentric weights of the closest surface point
+  Vec3 point;  // that point, in the triangle's vertex coordinates
 };
 
 class SurfaceLattice {
@@ -200,7 +200,7 @@ class SurfaceLattice {
   PetscInt halo_ = 0;
   Index3 origin_{0, 0, 0};  // global index of region node 0
   Index3 dim_{0, 0, 0};
-  std::vector<int32_t> state_;       // body id, kFluid or kUnknown per region node
+  std::vector<int32_t> state_;  // body id, kFluid or kUnknown per region node
   // bit 0: within 0.6 of a layout box (a superset of any swept band); bit 1: may own a link; bit 2:
   // in swept_ (this Update).
   std::vector<uint8_t> near_;
@@ -213,11 +213,10 @@ class SurfaceLattice {
   mutable std::vector<PetscInt> stamp_;
   mutable PetscInt stamp_value_ = 0;
   std::vector<Placed> layout_;  // the placed triangles at layout time
-  LinkSet set_, spare_;  // spare_: the buffers the next partial re-collection writes into
-  double motion_total_ = 0;  // sum of the motion bounds given to Update since Setup
+  LinkSet set_, spare_;         // spare_: the buffers the next partial re-collection writes into
+  double motion_total_ = 0;     // sum of the motion bounds given to Update since Setup
   std::vector<FlippedNode> covered_, uncovered_;
-  PetscInt reclassified_ = 0, layout_builds_ = 0, link_collections_ = 0, partial_collections_ = 0,
-           full_searches_ = 0;
+  PetscInt reclassified_ = 0, layout_builds_ = 0, link_collections_ = 0, partial_collections_ = 0, full_searches_ = 0;
   UpdateSeconds seconds_;
   bool built_ = false;
 };

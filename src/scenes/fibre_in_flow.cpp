@@ -68,11 +68,11 @@ class FibreInFlowScene : public Scene {
     {
       ScopedTimer t(ctx.timers, Module::Setup);
       const std::string mesh = ctx.Path("fibre.msh"), c = std::to_string(0.5 * nx);
-      PetscCall(fem::GenerateMesh(ctx.comm,
-                                  {"cantilever", "--d", std::to_string(d_), "--length", std::to_string(length_),
-                                   "--start", c, c, "0", "--axis", "0", "0", "1", "--lfea",
-                                   std::to_string(coupling_.l_fea), "--dx", "1"},
-                                  mesh));
+      PetscCall(
+          fem::GenerateMesh(ctx.comm,
+                            {"cantilever", "--d", std::to_string(d_), "--length", std::to_string(length_), "--start", c,
+                             c, "0", "--axis", "0", "0", "1", "--lfea", std::to_string(coupling_.l_fea), "--dx", "1"},
+                            mesh));
       coupling::SolidBodySpec spec;
       spec.mesh = mesh;
       spec.groups = {{3, 1, "body_0"}, {2, 1001, "lateral_0"}, {2, fem::kClampTag, "clamp"}, {2, fem::kTipTag, "tip"}};

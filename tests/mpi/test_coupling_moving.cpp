@@ -93,7 +93,9 @@ PetscErrorCode RunMovingSphere(MPI_Comm comm, History *h) {
   PetscFunctionReturn(0);
 }
 
-double MaxNorm(const Vec3 &a) { return std::max({std::fabs(a[0]), std::fabs(a[1]), std::fabs(a[2])}); }
+double MaxNorm(const Vec3 &a) {
+  return std::max({std::fabs(a[0]), std::fabs(a[1]), std::fabs(a[2])});
+}
 
 TEST(CouplingAcrossRanks, MovingSphereCrossingTheRankBoundaryMatchesOneRank) {
   PetscMPIInt size;

@@ -159,8 +159,10 @@ void CheckAgainstReferences(const TriangleSurface &s, const LatticeBox &box, con
           Index3 nb{i + kVelocity[d][0], j + kVelocity[d][1], k + kVelocity[d][2]};
           bool wall = false;
           for (int a = 0; a < 3; ++a) {
-            if (box.periodic[a]) nb[a] = (nb[a] + box.n[a]) % box.n[a];
-            else wall |= nb[a] < 0 || nb[a] >= box.n[a];
+            if (box.periodic[a])
+              nb[a] = (nb[a] + box.n[a]) % box.n[a];
+            else
+              wall |= nb[a] < 0 || nb[a] >= box.n[a];
           }
           expected_links += !wall && sl.BodyAt(nb) >= 0;
         }
@@ -386,7 +388,6 @@ TEST(CouplingSurfaceLattice, IncrementalUpdateEqualsAFreshBuildOnAMovingDeformin
     EXPECT_LT(moving.LayoutBuilds(), 1 + steps);
   }
 }
-
 
 TEST(CouplingSurfaceLattice, CreepingSurfaceWithItsMotionBoundEqualsAFreshBuild) {
   // The coupled runs pass Update the step's largest vertex motion: only nodes within it of the
