@@ -177,7 +177,11 @@ PetscErrorCode LatticeCoupling::Move(const SourceSurface &mine) {
              "LatticeCoupling::Move before ReturnForces: the link forces of the last steps would be lost");
   // 1. Motion since the last position, on the ranks that hold the vertices.
   double t0 = MPI_Wtime();
-  if (mine.vertex == previous_ids_) {
+  // The swept-node band of the lattice update needs a bound on every vertex's motion; a vertex new
+  // to some rank's list has none, and then the update takes the largest motion it allows.
+  int new_vertices = mine.vertex != previous_ids_, any_new = 0;
+  PetscCallMPI(MPI_Allreduce(&new_vertices, &any_new, 1, MPI_INT, MPI_MAX, fluid_->Comm()));
+  if (!new_vertices) {
     PetscCall(CheckSurfaceMotion(fluid_->Comm(), previous_x_, mine.x, params_.max_motion, &counters_.max_motion));
   } else {
     std::vector<Vec3> before, after;
@@ -205,7 +209,7 @@ PetscErrorCode LatticeCoupling::Move(const SourceSurface &mine) {
     PetscCall(SetLinks());
     PetscFunctionReturn(0);
   }
-  PetscCall(lattice_.Update(local_, counters_.max_motion));
+  PetscCall(lattice_.Update(local_, any_new ? 0.5 : counters_.max_motion));
   t0 = MPI_Wtime();
   // 3. Covered nodes give their momentum to the solid; uncovered ones start at f^eq(rho_bar, u_s) and
   // take rho_bar u_s from it (REFERENCES §1).
