@@ -564,11 +564,22 @@ PetscErrorCode LatticeFluid::SetMovingLinks(const std::vector<CutLink> &links) {
     PetscCheck(L.dir >= 1 && L.dir < kQ, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
                "Moving link direction %d: need 1..18 (D3Q19 index, d3q19.h)", L.dir);
     const std::int64_t src = Local(L.node[0], L.node[1], L.node[2]);
-    const double cu = kC[L.dir][0] * L.u_wall[0] + kC[L.dir][1] * L.u_wall[1] + kC[L.dir][2] * L.u_wall[2];
-    moving_.push_back({src, src + Offset(L.dir), L.dir, 2.0 * kW[L.dir] * params_.rho0 * cu / kCs2});
+    moving_.push_back({src, src + Offset(L.dir), L.dir, WallCorrection(L.dir, L.u_wall.data())});
   }
   moving_force_.assign(moving_.size(), {0.0, 0.0, 0.0});
   hook_used_ = true;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode LatticeFluid::SetMovingLinkVelocities(const std::vector<std::array<double, 3>> &u_wall) {
+  PetscFunctionBeginUser;
+  PetscCheck(u_wall.size() == moving_.size(), PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ,
+             "SetMovingLinkVelocities: %zu velocities for the %zu links of the last SetMovingLinks; call "
+             "SetMovingLinks when the links change",
+             u_wall.size(), moving_.size());
+  for (std::size_t m = 0; m < moving_.size(); ++m) {
+    moving_[m].correction = WallCorrection(moving_[m].dir, u_wall[m].data());
+  }
   PetscFunctionReturn(0);
 }
 

@@ -110,6 +110,9 @@ class LatticeFluid {
   // --- the moving-boundary hook (moving_boundary.h) ---
   // Collective (every rank calls it, with its own links, possibly none). Kept until replaced.
   PetscErrorCode SetMovingLinks(const std::vector<CutLink> &links);
+  // Rank-local: new wall velocities for the links of the last SetMovingLinks call (same order and
+  // count), without rebuilding the list — for a step whose cut links are those of the step before.
+  PetscErrorCode SetMovingLinkVelocities(const std::vector<std::array<double, 3>> &u_wall);
   // Force on the solid from each moving link during the last Step(), in SetMovingLinks order.
   const std::vector<std::array<double, 3>> &MovingLinkForces() const { return moving_force_; }
   // Rank-local, O(1): the node's static links are dropped in one pass before the next use of the
@@ -160,6 +163,10 @@ class LatticeFluid {
     return (i - start_[0] + 1) + sx_ * ((j - start_[1] + 1) + sy_ * (std::int64_t)(k - start_[2] + 1));
   }
   std::int64_t Offset(int q) const { return kC[q][0] + sx_ * (kC[q][1] + sy_ * (std::int64_t)kC[q][2]); }
+  // 2 w_q ρ₀ (c_q·u)/c_s², the moving-wall term of link direction q.
+  double WallCorrection(int q, const double u[3]) const {
+    return 2.0 * kW[q] * params_.rho0 * (kC[q][0] * u[0] + kC[q][1] * u[1] + kC[q][2] * u[2]) / kCs2;
+  }
   PetscErrorCode BuildNeighbours();
   void BuildRuns();
   void AddStaticLinks(std::int64_t src);

@@ -176,6 +176,50 @@ TEST(LbmMovingLinks, CouetteProfileAndWallShear) {
   }
 }
 
+// New wall velocities through SetMovingLinkVelocities act exactly as a rebuilt list with them, and a
+// velocity list of the wrong length is refused.
+TEST(LbmMovingLinks, VelocityUpdateEqualsRebuiltLinks) {
+  const PetscInt H = 8, n[3] = {4, H, 3};
+  const bool per[3] = {true, false, true};
+  FluidParams p;
+  p.tau = 0.8;
+  LatticeFluid a, b;
+  ASSERT_EQ(a.Setup(PETSC_COMM_SELF, n, per, p), 0);
+  ASSERT_EQ(b.Setup(PETSC_COMM_SELF, n, per, p), 0);
+  auto links_at = [&](double t) {
+    std::vector<CutLink> links;
+    for (PetscInt k = 0; k < n[2]; ++k)
+      for (PetscInt i = 0; i < n[0]; ++i)
+        for (int q = 1; q < kQ; ++q)
+          if (kC[q][1] == 1) links.push_back({{i, H - 1, k}, q, 0.5, {0.02 * std::sin(t + i), 0.01 * k, 0.003 * t}});
+    return links;
+  };
+  ASSERT_EQ(a.SetMovingLinks(links_at(0)), 0);
+  ASSERT_EQ(b.SetMovingLinks(links_at(0)), 0);
+  for (int s = 0; s < 25; ++s) {  // odd count: both AA layouts
+    const auto links = links_at(0.1 * s);
+    std::vector<std::array<double, 3>> u;
+    for (const auto &L : links) u.push_back(L.u_wall);
+    ASSERT_EQ(a.SetMovingLinks(links), 0);
+    ASSERT_EQ(b.SetMovingLinkVelocities(u), 0);
+    ASSERT_EQ(a.Step(), 0);
+    ASSERT_EQ(b.Step(), 0);
+    ASSERT_EQ(a.MovingLinkForces().size(), b.MovingLinkForces().size());
+    for (std::size_t m = 0; m < links.size(); ++m)
+      for (int d = 0; d < 3; ++d) ASSERT_EQ(a.MovingLinkForces()[m][d], b.MovingLinkForces()[m][d]);
+  }
+  double fa[kQ], fb[kQ];
+  a.Populations(1, H - 1, 1, fa);
+  b.Populations(1, H - 1, 1, fb);
+  for (int q = 0; q < kQ; ++q) EXPECT_EQ(fa[q], fb[q]);
+  double rho, u[3];
+  a.Macroscopic(1, H - 1, 1, &rho, u);
+  EXPECT_GT(std::fabs(u[0]) + std::fabs(u[2]), 1e-4) << "the walls must have moved the fluid";
+  PetscPushErrorHandler(PetscReturnErrorHandler, nullptr);
+  EXPECT_NE(b.SetMovingLinkVelocities(std::vector<std::array<double, 3>>(3)), 0);
+  PetscPopErrorHandler();
+}
+
 TEST(LbmMovingLinks, CoverReturnsTheNodeMomentumAndUncoverSetsEquilibrium) {
   const PetscInt n[3] = {6, 6, 6};
   const bool per[3] = {true, true, true};
