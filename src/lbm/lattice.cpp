@@ -718,19 +718,26 @@ PetscErrorCode LatticeFluid::UncoverNodes(const std::vector<std::array<PetscInt,
   PetscFunctionBeginUser;
   PetscCheck(u_s.size() == nodes.size(), PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ,
              "UncoverNodes: %zu velocities for %zu nodes; pass one u_s per node", u_s.size(), nodes.size());
-  // A bad node on one rank must not leave the others waiting in the halo exchange.
-  int bad = 0, any_bad = 0;
+  // A bad node on one rank must not leave the others waiting in the halo exchange. The same
+  // reduction says whether any rank uncovers a node on its block's faces: only then can a ρ̄ need a
+  // density from the halo (another rank or a periodic image), so only then is it exchanged.
+  int flags[2] = {0, 0}, any[2];  // bad, on a face
   for (const auto &ijk : nodes) {
-    const std::int64_t c = Owns(ijk[0], ijk[1], ijk[2]) ? Local(ijk[0], ijk[1], ijk[2]) : -1;
-    if (c < 0 || type_[c] != kCovered) bad = 1;
+    const bool owned = Owns(ijk[0], ijk[1], ijk[2]);
+    const std::int64_t c = owned ? Local(ijk[0], ijk[1], ijk[2]) : -1;
+    if (c < 0 || type_[c] != kCovered) flags[0] = 1;
+    for (int d = 0; d < 3 && owned; ++d)
+      if (ijk[d] == start_[d] || ijk[d] == start_[d] + size_[d] - 1) flags[1] = 1;
   }
-  PetscCallMPI(MPI_Allreduce(&bad, &any_bad, 1, MPI_INT, MPI_MAX, comm_));
-  if (bad)
+  PetscCallMPI(MPI_Allreduce(flags, any, 2, MPI_INT, MPI_MAX, comm_));
+  if (flags[0])
     for (const auto &ijk : nodes) PetscCall(CheckUncover(ijk));
-  PetscCheck(!any_bad, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONGSTATE,
+  PetscCheck(!any[0], PETSC_COMM_SELF, PETSC_ERR_ARG_WRONGSTATE,
              "UncoverNodes: another rank was given a node it does not own or that was not covered");
+  // Without the exchange every entry is "compute it here" and all neighbours are owned.
   std::vector<double> rho;
-  PetscCall(ExchangeDensity(&rho));
+  if (any[1])
+    PetscCall(ExchangeDensity(&rho));
   // ρ̄ (Nguyen & Ladd 2002) from the densities before the batch, owned or halo, ρ₀ without any.
   rho_bar->resize(nodes.size());
   for (std::size_t m = 0; m < nodes.size(); ++m) {
@@ -739,7 +746,7 @@ PetscErrorCode LatticeFluid::UncoverNodes(const std::vector<std::array<PetscInt,
     int count = 0;
     for (int q = 1; q < kQ; ++q) {
       const std::int64_t nb = c + Offset(q);
-      double r = rho[nb];
+      double r = any[1] ? rho[nb] : kUnset;
       if (r == kUnset) {  // an owned node off the faces: the exchange left it to be computed here
         double u[3];
         if (type_[nb] != kFluid) continue;
