@@ -202,7 +202,19 @@ PetscErrorCode SurfaceLattice::Setup(const LatticeBox &box, PetscInt halo) {
   bin_count_.assign(count, 0);
   bin_touched_.clear();
   seconds_ = UpdateSeconds{};
+  exact_evaluations_ = 0;
   built_ = false;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SurfaceLattice::SetLinkTolerance(double tolerance) {
+  PetscFunctionBeginUser;
+  // Beyond kSlack the kept weights would be off by more than a twentieth of a triangle of size 2.
+  PetscCheck(tolerance >= 0 && tolerance <= kSlack, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
+             "link re-evaluation tolerance %g lattice spacings: allowed 0 (exact) to %g", tolerance, kSlack);
+  link_tolerance_ = tolerance;
+  // Crossings kept under another tolerance are evaluated again at the next Update.
+  std::fill(tri_reset_.begin(), tri_reset_.end(), 1);
   PetscFunctionReturn(0);
 }
 
@@ -431,6 +443,29 @@ void SurfaceLattice::Layout() {
   }
   std::sort(near_list_.begin(), near_list_.end());
   set_.cand_begin.clear();
+  // Every link is collected and searched afresh: the triangles' references start here.
+  tri_reference_.resize(placed_.size());
+  for (size_t t = 0; t < placed_.size(); ++t) tri_reference_[t] = placed_[t].p;
+  tri_drift_.assign(placed_.size(), 0.0);
+  tri_reset_.assign(placed_.size(), 0);
+  tri_fresh_.assign(placed_.size(), 1);
+}
+
+void SurfaceLattice::DriftFromReference() {
+  const double tol2 = link_tolerance_ * link_tolerance_;
+  for (size_t t = 0; t < placed_.size(); ++t) {
+    const auto &p = placed_[t].p;
+    auto &ref = tri_reference_[t];
+    double d2 = 0;
+    for (int k = 0; k < 3; ++k) d2 = std::max(d2, Distance2(p[k], ref[k]));
+    tri_fresh_[t] = tri_reset_[t] || d2 > tol2;
+    if (tri_fresh_[t]) {
+      ref = p;
+      d2 = 0;
+      tri_reset_[t] = 0;
+    }
+    tri_drift_[t] = std::sqrt(d2);
+  }
 }
 
 void SurfaceLattice::Gather(const PetscInt *nodes, int count, const Vec3 &lo, const Vec3 &hi,
@@ -507,6 +542,7 @@ PetscErrorCode SurfaceLattice::Build(const TriangleSurface &s) {
   reclassified_ = 0;
   PetscCall(CollectLinks());
   PetscCall(EvaluateLinks());
+  link_list_changed_ = true;
   built_ = true;
   PetscFunctionReturn(0);
 }
@@ -648,6 +684,7 @@ void SurfaceLattice::LinkSet::Clear() {
   winner.clear();
   margin.clear();
   motion.clear();
+  drift.clear();
 }
 
 void SurfaceLattice::LinkSet::Append(const LinkSet &from, size_t l) {
@@ -660,6 +697,7 @@ void SurfaceLattice::LinkSet::Append(const LinkSet &from, size_t l) {
   winner.push_back(from.winner[l]);
   margin.push_back(from.margin[l]);
   motion.push_back(from.motion[l]);
+  drift.push_back(from.drift[l]);
 }
 
 PetscErrorCode SurfaceLattice::AppendLinksFrom(PetscInt r, LinkSet *out) const {
@@ -687,6 +725,7 @@ PetscErrorCode SurfaceLattice::AppendLinksFrom(PetscInt r, LinkSet *out) const {
     out->winner.push_back(-1);
     out->margin.push_back(-1.0);
     out->motion.push_back(motion_total_);
+    out->drift.push_back(0.0);
     // Candidates: the triangles of body b in the node's bin that a crossing can still reach while
     // the layout holds, in bin order (increasing placed index), as a full search sees them. A
     // crossing X = sum w_k p_k (w_k >= 0) lies within kSlack (max norm) of the layout triangle's
@@ -817,6 +856,8 @@ PetscErrorCode SurfaceLattice::EvaluateLinks() {
   };
   // Below this a clearance is not trusted to decide a floating-point predicate.
   constexpr double kClearanceFloor = 1e-7;
+  const bool keep = link_tolerance_ > 0;
+  if (keep) DriftFromReference();
   for (size_t l = 0; l < set_.links.size(); ++l) {
     CutLink &best = set_.links[l];
     const int i = best.dir;
@@ -827,14 +868,31 @@ PetscErrorCode SurfaceLattice::EvaluateLinks() {
     // point of the surface has moved as far since: they still miss, and the link's crossing is on
     // the same triangle, found by the same tests as in a full search (the same result, bit for bit).
     if (set_.winner[l] >= 0 && motion_total_ - set_.motion[l] < set_.margin[l]) {
+      const PetscInt t = set_.winner[l];
+      // No vertex of the crossed triangle has moved more than the tolerance since the crossing was
+      // computed (drift from the reference now plus drift then): q, weights and triangle are kept,
+      // the point follows the vertices. A link that would pass the tolerance before its triangle
+      // does has the triangle re-referenced at the next Update, so it is not re-tested every time.
+      if (keep && !tri_fresh_[t]) {
+        if (tri_drift_[t] + set_.drift[l] <= link_tolerance_) {
+          const Placed &pl = placed_[t];
+          const Vec3 x = Combine(pl.p, best.w);
+          for (int a = 0; a < 3; ++a) best.point[a] = x[a] - pl.shift[a];
+          continue;
+        }
+        tri_reset_[t] = 1;
+      }
+      ++exact_evaluations_;
       double clearance;
       best.q = PETSC_MAX_REAL;
-      if (test(set_.winner[l], o, llo, lhi, &best, &clearance, true)) {
+      if (test(t, o, llo, lhi, &best, &clearance, true)) {
         best.q = std::min(1.0, std::max(kMinQ, best.q));
+        set_.drift[l] = keep ? tri_drift_[t] : 0.0;
         continue;
       }
     }
     ++full_searches_;
+    ++exact_evaluations_;
     best.q = PETSC_MAX_REAL;
     best.tri = -1;
     PetscInt winner = -1, crossings = 0;
@@ -857,6 +915,7 @@ PetscErrorCode SurfaceLattice::EvaluateLinks() {
     set_.winner[l] = crossings == 1 ? winner : -1;
     set_.margin[l] = crossings == 1 ? nearest - kClearanceFloor : -1.0;
     set_.motion[l] = motion_total_;
+    set_.drift[l] = keep ? tri_drift_[winner] : 0.0;
   }
   PetscFunctionReturn(0);
 }
@@ -972,6 +1031,7 @@ PetscErrorCode SurfaceLattice::Update(const TriangleSurface &s, double motion) {
   t0 = MPI_Wtime();
   seconds_.classify += t0 - t1;
   motion_total_ += motion;
+  link_list_changed_ = recollect || !changed.empty();
   if (recollect)
     PetscCall(CollectLinks());
   else if (!changed.empty())

@@ -26,13 +26,16 @@
 // its plane is more than kSlack |n|_1 from both ends of the link, so they stay supersets of what the
 // current triangles need until some vertex has moved more than kSlack (along any axis) from where it
 // was at layout time (or the placed triangles change); only then are they rebuilt. The link set is
-// re-collected only when a node state changed. Each link's q and weights are re-evaluated every
-// Update (the weights move u_b and the force spreading with the surface): a full search over its
-// few candidates, with the same filters in the same triangle order as a fresh Build, records how
-// far the candidates it did not cross are from the link; while the surface has moved less than
-// that since, only the crossed triangle is tested again. Either way the result is that of a fresh
-// Build, bit for bit. The lattice does not use q yet (moving links are half-way bounce-back), but it
-// costs nothing beyond the weights and stays available to output and diagnostics.
+// re-collected only when a node state changed. Each link's q and weights follow the surface (the
+// weights move u_b and the force spreading with it): a full search over its few candidates, with the
+// same filters in the same triangle order as a fresh Build, records how far the candidates it did not
+// cross are from the link; while the surface has moved less than that since, only the crossed
+// triangle is tested again, and while that triangle's vertices have moved less than the link
+// tolerance since the crossing was computed, not even that (the crossing is kept; see
+// SetLinkTolerance for the error this admits). With tolerance 0 every link is re-intersected every
+// Update and the result is that of a fresh Build, bit for bit. Which links exist never depends on the
+// tolerance. The lattice does not use q yet (moving links are half-way bounce-back), but it costs
+// nothing beyond the weights and stays available to output and diagnostics.
 #pragma once
 
 #include <petscsys.h>
@@ -99,6 +102,20 @@ class SurfaceLattice {
   // (Euclidean, lattice spacings) since the last Build or Update; at most half a spacing. `s` needs
   // only the triangles that reach the region.
   PetscErrorCode Update(const TriangleSurface &s, double motion = 0.5);
+  // Re-evaluation tolerance (lattice spacings, >= 0) for the crossings of the cut links. A link's q,
+  // weights and crossed triangle are kept from the last exact evaluation while no vertex of that
+  // triangle has moved more than `tolerance` (Euclidean) since; its crossing point is recomputed
+  // from the kept weights at the current vertices (so u_b, force spreading and the torque arm use one
+  // point, and the transfer still conserves force and torque exactly). Error bound: the kept point
+  // X = sum w_k p_k lies in the current triangle's plane within `tolerance` of the link, so it is at
+  // most tol (1 + 1/|cos a|) from the exact crossing (a: angle between link and triangle normal) and
+  // each weight is off by at most that over the triangle's altitude h_k at vertex k,
+  //   |w_k - w_k,exact| <= tol (1 + 1/|cos a|) / h_k   (~ tolerance / triangle size),
+  // measured on the kept triangle (extended beyond its edges when the exact crossing has slid onto a
+  // neighbour); q is off by at most tol / (|cos a| |c_i|). 0: every link exact, every Update.
+  PetscErrorCode SetLinkTolerance(double tolerance);
+  double LinkTolerance() const { return link_tolerance_; }
+  static constexpr double kDefaultLinkTolerance = 1e-3;
 
   const std::vector<CutLink> &Links() const { return set_.links; }
   const std::vector<FlippedNode> &Covered() const { return covered_; }
@@ -112,10 +129,14 @@ class SurfaceLattice {
   // Bin/flag layouts built and link sets collected since Setup (a measure of the reuse).
   PetscInt LayoutBuilds() const { return layout_builds_; }
   PetscInt LinkCollections() const { return link_collections_; }
-  // Partial re-collections (links next to flipped nodes only) and links searched over all their
-  // candidates, since Setup.
+  // Partial re-collections (links next to flipped nodes only), links searched over all their
+  // candidates and crossings computed exactly (searched or re-tested), since Setup.
   PetscInt PartialCollections() const { return partial_collections_; }
   PetscInt FullSearches() const { return full_searches_; }
+  PetscInt ExactEvaluations() const { return exact_evaluations_; }
+  // Whether the last Update changed the link list (which links, in which order), so that only the
+  // link velocities need handing on when it did not.
+  bool LinkListChanged() const { return link_list_changed_; }
   // Seconds spent in Update since Setup: placing the triangles and (when needed) the layout; the node
   // states and flipped nodes; the link set and its crossings.
   struct UpdateSeconds {
@@ -130,15 +151,16 @@ class SurfaceLattice {
   // The links and what is kept with each: the position of its fluid node (region coordinates) and
   // its region index; its candidate placed triangles cand_items[cand_begin[l] .. cand_begin[l + 1]);
   // from its last full search, the placed triangle it crossed (-1: search again), the smallest
-  // distance of any other candidate to it, and motion_total_ then. Ordered by fluid node, then
-  // direction.
+  // distance of any other candidate to it, and motion_total_ then; from its last exact evaluation,
+  // how far its crossed triangle then was from that triangle's reference position (drift, see
+  // tri_drift_). Ordered by fluid node, then direction.
   struct LinkSet {
     std::vector<CutLink> links;
     std::vector<Vec3> origin;
     std::vector<PetscInt> source;
     std::vector<PetscInt> cand_begin{0}, cand_items;
     std::vector<PetscInt> winner;
-    std::vector<double> margin, motion;
+    std::vector<double> margin, motion, drift;
     void Clear();
     // Appends link l of `from` with its candidates and search state.
     void Append(const LinkSet &from, size_t l);
@@ -178,6 +200,9 @@ class SurfaceLattice {
   // other candidates all missed it by more than the surface has moved since (LinkSet::margin) tests
   // only the triangle it crossed; a new link searches all its candidates.
   PetscErrorCode EvaluateLinks();
+  // tri_drift_ at the current positions; the triangles past the tolerance (or marked in tri_reset_)
+  // take their current position as reference.
+  void DriftFromReference();
   // Covered and uncovered owned nodes among swept_, whose states before the update are old_state.
   PetscErrorCode FindFlipped(const std::vector<int32_t> &old_state);
   bool ClosestOnBody(PetscInt r, PetscInt body, FlippedNode *out) const;
@@ -215,8 +240,19 @@ class SurfaceLattice {
   std::vector<Placed> layout_;  // the placed triangles at layout time
   LinkSet set_, spare_;         // spare_: the buffers the next partial re-collection writes into
   double motion_total_ = 0;     // sum of the motion bounds given to Update since Setup
+  // Per placed triangle (while the layout holds): the vertex positions its links' kept crossings are
+  // measured from, the largest vertex distance from them now (0 for a triangle re-referenced this
+  // Update), and whether to re-reference it at the next Update. A link evaluated exactly when its
+  // triangle had drifted d keeps its crossing while drift + d <= tolerance, so no vertex has moved
+  // more than the tolerance since its crossing was computed.
+  double link_tolerance_ = kDefaultLinkTolerance;
+  std::vector<std::array<Vec3, 3>> tri_reference_;
+  std::vector<double> tri_drift_;
+  std::vector<uint8_t> tri_reset_, tri_fresh_;
+  bool link_list_changed_ = true;
   std::vector<FlippedNode> covered_, uncovered_;
-  PetscInt reclassified_ = 0, layout_builds_ = 0, link_collections_ = 0, partial_collections_ = 0, full_searches_ = 0;
+  PetscInt reclassified_ = 0, layout_builds_ = 0, link_collections_ = 0, partial_collections_ = 0, full_searches_ = 0,
+           exact_evaluations_ = 0;
   UpdateSeconds seconds_;
   bool built_ = false;
 };

@@ -270,6 +270,7 @@ TEST(CouplingSurfaceLattice, MovingSphereUpdatesLocallyAndFlipsExactlyTheSweptNo
   lbfe::coupling::AppendIcosphere({11.3, 11.9, 12.2}, 5.1, 3, 0, &s);
   SurfaceLattice moving;
   ASSERT_EQ(moving.Setup(box), 0);
+  ASSERT_EQ(moving.SetLinkTolerance(0), 0);  // exact crossings: a fresh Build to the bit
   ASSERT_EQ(moving.Build(s), 0);
   const PetscInt total = 24 * 24 * 24;
   int covered = 0, uncovered = 0;
@@ -338,6 +339,7 @@ TEST(CouplingSurfaceLattice, IncrementalUpdateEqualsAFreshBuildOnAMovingDeformin
     const std::vector<Vec3> x0 = s.x;
     SurfaceLattice moving;
     ASSERT_EQ(moving.Setup(box), 0);
+    ASSERT_EQ(moving.SetLinkTolerance(0), 0);  // exact crossings: a fresh Build to the bit
     ASSERT_EQ(moving.Build(s), 0);
     const int steps = 40;
     for (int step = 1; step <= steps; ++step) {
@@ -405,6 +407,7 @@ TEST(CouplingSurfaceLattice, CreepingSurfaceWithItsMotionBoundEqualsAFreshBuild)
     const std::vector<Vec3> x0 = s.x;
     SurfaceLattice moving;
     ASSERT_EQ(moving.Setup(box), 0);
+    ASSERT_EQ(moving.SetLinkTolerance(0), 0);  // exact crossings: a fresh Build to the bit
     ASSERT_EQ(moving.Build(s), 0);
     const int steps = 60;
     size_t link_steps = 0;
@@ -483,6 +486,7 @@ TEST(CouplingSurfaceLattice, SheetSlidingIntoALinkTakesOverItsCrossing) {
   lbfe::coupling::AppendBox({5.7, 7.55, 6.0}, {5.9, 10.55, 9.0}, 3, 0, &s);  // edge 0.05 from y = 7.5
   SurfaceLattice moving;
   ASSERT_EQ(moving.Setup(box), 0);
+  ASSERT_EQ(moving.SetLinkTolerance(0), 0);  // exact crossings: a fresh Build to the bit
   ASSERT_EQ(moving.Build(s), 0);
   auto q_of_link = [](const SurfaceLattice &sl) {
     for (const CutLink &l : sl.Links())
@@ -508,6 +512,112 @@ TEST(CouplingSurfaceLattice, SheetSlidingIntoALinkTakesOverItsCrossing) {
   }
   EXPECT_NEAR(q_of_link(moving), 0.2, 1e-12);
   EXPECT_EQ(moving.LayoutBuilds(), 1) << "the sheet moved 0.08 < kSlack: one layout throughout";
+}
+
+TEST(CouplingSurfaceLattice, KeptCrossingsStayWithinTheToleranceBound) {
+  // With a link tolerance, a link keeps its crossing while its triangle's vertices have moved less
+  // than the tolerance since it was computed. A sphere creeping by 2e-4 per step while it bends
+  // (a few tolerances in all, nodes flipping): every step the links (which exist, in order, their
+  // bodies) are those of a fresh Build exactly, and each kept crossing is within the bound of
+  // SurfaceLattice::SetLinkTolerance of the exact crossing on its (current) triangle:
+  //   |w_k - w_k,exact| <= tol (1 + 1/|cos a|) / h_k,   |q - q_exact| <= tol / (|cos a| |c|),
+  // with w_exact the extended barycentric weights where the link's line meets the triangle's plane;
+  // the crossing point is the kept weights at the current vertices.
+  const double tol = 1e-3;
+  const PetscInt n = 24;
+  LatticeBox half = WholeBox(n, true);
+  half.lo = {0, 0, 12};
+  for (const LatticeBox &box : {WholeBox(n, true), half}) {
+    TriangleSurface s;
+    lbfe::coupling::AppendIcosphere({11.3, 11.9, 12.2}, 5.1, 3, 0, &s);
+    const std::vector<Vec3> x0 = s.x;
+    SurfaceLattice moving;
+    ASSERT_EQ(moving.Setup(box), 0);
+    ASSERT_EQ(moving.SetLinkTolerance(tol), 0);
+    ASSERT_EQ(moving.Build(s), 0);
+    const int steps = 80;
+    size_t link_steps = 0, kept_differ = 0;
+    int flips = 0;
+    double worst = 0;  // largest error over its bound
+    const PetscInt evaluations0 = moving.ExactEvaluations();
+    for (int step = 1; step <= steps; ++step) {
+      const double drift = 2e-4 * step, bend = 1e-4 * step;
+      const std::vector<Vec3> was = s.x;
+      for (size_t j = 0; j < s.x.size(); ++j) {
+        const Vec3 r{x0[j][0] - 11.3, x0[j][1] - 11.9, x0[j][2] - 12.2};
+        s.x[j] = x0[j];
+        s.x[j][0] += drift + bend * std::sin(0.5 * r[2]);
+        s.x[j][1] += 0.3 * bend * r[0] / 5.1;
+      }
+      double motion = 0;
+      for (size_t j = 0; j < s.x.size(); ++j) {
+        double d2 = 0;
+        for (int a = 0; a < 3; ++a) d2 += (s.x[j][a] - was[j][a]) * (s.x[j][a] - was[j][a]);
+        motion = std::max(motion, std::sqrt(d2));
+      }
+      ASSERT_LT(motion, tol);
+      ASSERT_EQ(moving.Update(s, motion), 0) << "step " << step;
+      flips += static_cast<int>(moving.Covered().size() + moving.Uncovered().size());
+      SurfaceLattice fresh;
+      ASSERT_EQ(fresh.Setup(box), 0);
+      ASSERT_EQ(fresh.Build(s), 0);
+      const auto &a = moving.Links(), &b = fresh.Links();
+      ASSERT_EQ(a.size(), b.size()) << "step " << step;
+      for (size_t l = 0; l < a.size(); ++l) {
+        ASSERT_TRUE(a[l].node == b[l].node && a[l].dir == b[l].dir && a[l].body == b[l].body)
+            << "step " << step << " link " << l;
+        kept_differ += a[l].w != b[l].w || a[l].q != b[l].q;
+        const auto &t = s.tri[a[l].tri];
+        const Vec3 &p0 = s.x[t[0]], &p1 = s.x[t[1]], &p2 = s.x[t[2]];
+        const std::array<Vec3, 3> p{p0, p1, p2};
+        auto sub = [](const Vec3 &u, const Vec3 &v) { return Vec3{u[0] - v[0], u[1] - v[1], u[2] - v[2]}; };
+        auto cross = [](const Vec3 &u, const Vec3 &v) {
+          return Vec3{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+        };
+        auto dot = [](const Vec3 &u, const Vec3 &v) { return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]; };
+        const Vec3 nrm = cross(sub(p1, p0), sub(p2, p0));
+        const Vec3 o{a[l].node[0] + 0.5, a[l].node[1] + 0.5, a[l].node[2] + 0.5};
+        const Vec3 d{(double)kVelocity[a[l].dir][0], (double)kVelocity[a[l].dir][1], (double)kVelocity[a[l].dir][2]};
+        const double nn = std::sqrt(dot(nrm, nrm)), dd = std::sqrt(dot(d, d));
+        const double cosa = std::fabs(dot(nrm, d)) / (nn * dd);
+        const double te = dot(nrm, sub(p0, o)) / dot(nrm, d);
+        const Vec3 X{o[0] + te * d[0], o[1] + te * d[1], o[2] + te * d[2]};
+        const double qe = std::min(1.0, std::max(1e-6, te));
+        const double eps = 1e-12;
+        worst = std::max(worst, (std::fabs(a[l].q - qe) - eps) / (tol / (cosa * dd)));
+        for (int k = 0; k < 3; ++k) {
+          const Vec3 &pi = p[(k + 1) % 3], &pj = p[(k + 2) % 3];
+          const double we = dot(nrm, cross(sub(pi, X), sub(pj, X))) / (nn * nn);
+          const double h = nn / std::sqrt(dot(sub(pj, pi), sub(pj, pi)));
+          worst = std::max(worst, (std::fabs(a[l].w[k] - we) - eps) / (tol * (1 + 1 / cosa) / h));
+        }
+        for (int c = 0; c < 3; ++c)
+          EXPECT_NEAR(a[l].point[c], a[l].w[0] * p0[c] + a[l].w[1] * p1[c] + a[l].w[2] * p2[c], 1e-12);
+      }
+      link_steps += a.size();
+    }
+    EXPECT_LE(worst, 1.0) << "a kept crossing is off by more than its bound";
+    // Not vacuous: crossings were kept (differing from exact ones), most evaluations skipped, nodes
+    // flipped (new links searched while their triangle had drifted), and every triangle was
+    // re-referenced several times (the surface moved 0.016 + bending, 16 tolerances).
+    EXPECT_GT(kept_differ, link_steps / 4);
+    EXPECT_GT(worst, 0.3);  // measured 0.9: the bound is nearly attained
+    EXPECT_GT(flips, 0);
+    const double exact = static_cast<double>(moving.ExactEvaluations() - evaluations0);
+    EXPECT_LT(exact, 0.5 * static_cast<double>(link_steps));
+    EXPECT_GT(exact, 0.05 * static_cast<double>(link_steps));
+  }
+}
+
+TEST(CouplingSurfaceLattice, LinkToleranceOutsideItsRangeIsRefused) {
+  SurfaceLattice sl;
+  ASSERT_EQ(sl.Setup(WholeBox(8, true)), 0);
+  PetscPushErrorHandler(PetscReturnErrorHandler, nullptr);
+  const PetscErrorCode negative = sl.SetLinkTolerance(-1e-3), wide = sl.SetLinkTolerance(0.5);
+  PetscPopErrorHandler();
+  EXPECT_EQ(negative, PETSC_ERR_ARG_OUTOFRANGE);
+  EXPECT_EQ(wide, PETSC_ERR_ARG_OUTOFRANGE);
+  EXPECT_EQ(sl.LinkTolerance(), SurfaceLattice::kDefaultLinkTolerance);
 }
 
 }  // namespace
