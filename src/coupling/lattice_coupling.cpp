@@ -57,6 +57,10 @@ PetscErrorCode ReadCouplingOptions(OptionsBlock &opts, CouplingParameters *p) {
                       "largest surface motion per step, lattice spacings (above it the run stops)", &p->max_motion, 0.0,
                       0.5, true));
   PetscCall(opts.Int("-coupling_halo", "lattice nodes beyond each rank's block in the surface flags", &p->halo, 2, 64));
+  PetscCall(opts.Real("-coupling_link_tolerance",
+                      "vertex motion (lattice spacings) after which a cut link's crossing is computed again; 0: "
+                      "every link every step",
+                      &p->link_tolerance, 0.0, SurfaceLattice::kSlack));
   PetscFunctionReturn(0);
 }
 
@@ -77,15 +81,25 @@ PetscErrorCode LatticeCoupling::Setup(lbm::LatticeFluid &fluid, const std::array
     box.periodic[a] = periodic[a];
   }
   PetscCall(lattice_.Setup(box, p.halo));
+  PetscCall(lattice_.SetLinkTolerance(p.link_tolerance));
   PetscCall(exchange_.Setup(fluid.Comm(), box, p.halo));
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode LatticeCoupling::SetLinks() {
+PetscErrorCode LatticeCoupling::SetLinks(bool relist) {
   PetscFunctionBeginUser;
   StageTimer timer(seconds_, CouplingStage::SetLinks);
   const auto &links = lattice_.Links();
   LinkVelocities(local_, links, &link_velocity_);
+  counters_.links = static_cast<PetscInt>(links.size());
+  // The same links in the same order as the fluid holds: only u_b is new. (Their q may have been
+  // re-evaluated, but the fluid's half-way bounce-back takes none: were it to use q, the fluid
+  // would need it here too.)
+  links_stale_ = links_stale_ || relist;
+  if (!links_stale_) {
+    PetscCall(fluid_->SetMovingLinkVelocities(link_velocity_));
+    PetscFunctionReturn(0);
+  }
   fluid_links_.resize(links.size());
   for (size_t l = 0; l < links.size(); ++l) {
     fluid_links_[l].node = links[l].node;
@@ -94,7 +108,7 @@ PetscErrorCode LatticeCoupling::SetLinks() {
     fluid_links_[l].u_wall = link_velocity_[l];
   }
   PetscCall(fluid_->SetMovingLinks(fluid_links_));
-  counters_.links = static_cast<PetscInt>(links.size());
+  links_stale_ = false;
   PetscFunctionReturn(0);
 }
 
@@ -115,7 +129,7 @@ PetscErrorCode LatticeCoupling::Start(const SourceSurface &mine) {
   previous_ids_ = mine.vertex;
   previous_x_ = mine.x;
   counters_.received_triangles = exchange_.ReceivedTriangles();
-  PetscCall(SetLinks());
+  PetscCall(SetLinks(true));
   PetscFunctionReturn(0);
 }
 
@@ -206,10 +220,11 @@ PetscErrorCode LatticeCoupling::Move(const SourceSurface &mine) {
   if (counters_.max_motion == 0) {
     vertex_force_.assign(local_.x.size(), Vec3{0, 0, 0});
     counters_.covered = counters_.uncovered = 0;
-    PetscCall(SetLinks());
+    PetscCall(SetLinks(false));
     PetscFunctionReturn(0);
   }
   PetscCall(lattice_.Update(local_, any_new ? 0.5 : counters_.max_motion));
+  links_stale_ = links_stale_ || lattice_.LinkListChanged();
   t0 = MPI_Wtime();
   // 3. Covered nodes give their momentum to the solid; uncovered ones start at f^eq(rho_bar, u_s) and
   // take rho_bar u_s from it (REFERENCES §1).
@@ -251,7 +266,7 @@ PetscErrorCode LatticeCoupling::Move(const SourceSurface &mine) {
   counters_.covered = static_cast<PetscInt>(lattice_.Covered().size());
   counters_.uncovered = static_cast<PetscInt>(lattice_.Uncovered().size());
   // 4. Links at the new position with u_b(t_{n+1}).
-  PetscCall(SetLinks());
+  PetscCall(SetLinks(false));
   PetscFunctionReturn(0);
 }
 

@@ -25,9 +25,13 @@ struct CouplingParameters {
   PetscInt lb_steps_per_fe = 1;  // LB steps per FE step (forces averaged over them)
   double max_motion = 0.5;       // largest surface motion per FE step (lattice spacings)
   PetscInt halo = 4;             // nodes beyond each rank's block kept in the node states
+  // A cut link's crossing is computed again once its triangle's vertices have moved more than this
+  // (lattice spacings) since; 0: every link every step (SurfaceLattice::SetLinkTolerance).
+  double link_tolerance = SurfaceLattice::kDefaultLinkTolerance;
 };
 
-// -coupling_l_fea, -coupling_lb_steps_per_fe, -coupling_max_motion, -coupling_halo.
+// -coupling_l_fea, -coupling_lb_steps_per_fe, -coupling_max_motion, -coupling_halo,
+// -coupling_link_tolerance.
 PetscErrorCode ReadCouplingOptions(OptionsBlock &opts, CouplingParameters *p);
 
 struct CouplingCounters {
@@ -86,7 +90,9 @@ class LatticeCoupling {
   void AddStageSeconds(CouplingStage s, double seconds) { seconds_[static_cast<int>(s)] += seconds; }
 
  private:
-  PetscErrorCode SetLinks();
+  // Hands the links to the fluid: the whole list when it changed since the fluid's last
+  // SetMovingLinks (or `relist`), else only their velocities.
+  PetscErrorCode SetLinks(bool relist);
 
   lbm::LatticeFluid *fluid_ = nullptr;
   CouplingParameters params_;
@@ -98,6 +104,9 @@ class LatticeCoupling {
   // takes them.
   std::vector<Vec3> link_velocity_;
   std::vector<lbm::CutLink> fluid_links_;
+  // Link list changes since the fluid took the whole list: SurfaceLattice::LinkListChanged of every
+  // lattice update since.
+  bool links_stale_ = true;
   Vec3 total_{0, 0, 0};  // accumulated impulse on this rank
   PetscInt collected_steps_ = 0;
   std::vector<PetscInt> previous_ids_;  // source-side positions at the last Move (motion check)
