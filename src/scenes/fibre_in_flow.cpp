@@ -192,6 +192,7 @@ class FibreInFlowScene : public Scene {
     ctx.summary.Derived("layout_builds", (long long)coupled.Coupling().Lattice().LayoutBuilds());
     ctx.summary.Derived("partial_link_collections", (long long)coupled.Coupling().Lattice().PartialCollections());
     ctx.summary.Derived("link_full_searches", (long long)coupled.Coupling().Lattice().FullSearches());
+    ctx.summary.Derived("link_exact_evaluations", (long long)coupled.Coupling().Lattice().ExactEvaluations());
     PetscCall(VecDestroy(&Fsum));
     PetscCall(VecDestroy(&u_static));
     PetscFunctionReturn(0);
