@@ -860,28 +860,30 @@ PetscErrorCode SurfaceLattice::EvaluateLinks() {
   if (keep) DriftFromReference();
   for (size_t l = 0; l < set_.links.size(); ++l) {
     CutLink &best = set_.links[l];
+    // Every other candidate was at least set_.margin from the link when it was last searched, and no
+    // point of the surface has moved as far since: they still miss, and the link's crossing is on
+    // the same triangle, found by the same tests as in a full search (the same result, bit for bit).
+    const PetscInt t = set_.winner[l];
+    const bool on_winner = t >= 0 && motion_total_ - set_.motion[l] < set_.margin[l];
+    // No vertex of the crossed triangle has moved more than the tolerance since the crossing was
+    // computed (drift from the reference now plus drift then): q, weights and triangle are kept, the
+    // point follows the vertices. A link that would pass the tolerance before its triangle does has
+    // the triangle re-referenced at the next Update, so it is not re-tested every time. (Only what
+    // this decision needs is read before it: most links stop here.)
+    if (on_winner && keep && !tri_fresh_[t]) {
+      if (tri_drift_[t] + set_.drift[l] <= link_tolerance_) {
+        const Placed &pl = placed_[t];
+        const Vec3 x = Combine(pl.p, best.w);
+        for (int a = 0; a < 3; ++a) best.point[a] = x[a] - pl.shift[a];
+        continue;
+      }
+      tri_reset_[t] = 1;
+    }
     const int i = best.dir;
     const Vec3 &o = set_.origin[l];
     Vec3 llo = o, lhi = o;
     for (int a = 0; a < 3; ++a) (kVelocity[i][a] > 0 ? lhi : llo)[a] += kVelocity[i][a];
-    // Every other candidate was at least set_.margin from the link when it was last searched, and no
-    // point of the surface has moved as far since: they still miss, and the link's crossing is on
-    // the same triangle, found by the same tests as in a full search (the same result, bit for bit).
-    if (set_.winner[l] >= 0 && motion_total_ - set_.motion[l] < set_.margin[l]) {
-      const PetscInt t = set_.winner[l];
-      // No vertex of the crossed triangle has moved more than the tolerance since the crossing was
-      // computed (drift from the reference now plus drift then): q, weights and triangle are kept,
-      // the point follows the vertices. A link that would pass the tolerance before its triangle
-      // does has the triangle re-referenced at the next Update, so it is not re-tested every time.
-      if (keep && !tri_fresh_[t]) {
-        if (tri_drift_[t] + set_.drift[l] <= link_tolerance_) {
-          const Placed &pl = placed_[t];
-          const Vec3 x = Combine(pl.p, best.w);
-          for (int a = 0; a < 3; ++a) best.point[a] = x[a] - pl.shift[a];
-          continue;
-        }
-        tri_reset_[t] = 1;
-      }
+    if (on_winner) {
       ++exact_evaluations_;
       double clearance;
       best.q = PETSC_MAX_REAL;
