@@ -19,13 +19,6 @@ void Spread(const TriangleSurface &s, PetscInt tri, const Vec3 &w, const Vec3 &f
 }
 }  // namespace
 
-Vec3 SurfaceVelocity(const TriangleSurface &s, PetscInt tri, const Vec3 &w) {
-  Vec3 u{0, 0, 0};
-  for (int j = 0; j < 3; ++j)
-    for (int k = 0; k < 3; ++k) u[k] += w[j] * s.v[s.tri[tri][j]][k];
-  return u;
-}
-
 void LinkVelocities(const TriangleSurface &s, const std::vector<CutLink> &links, std::vector<Vec3> *ub) {
   ub->resize(links.size());
   for (size_t l = 0; l < links.size(); ++l) (*ub)[l] = SurfaceVelocity(s, links[l].tri, links[l].w);

@@ -10,7 +10,13 @@
 namespace lbfe::coupling {
 
 // Solid velocity at a point of triangle `tri` with barycentric weights w.
-Vec3 SurfaceVelocity(const TriangleSurface &s, PetscInt tri, const Vec3 &w);
+// (Inline: it runs once per cut link per step.)
+inline Vec3 SurfaceVelocity(const TriangleSurface &s, PetscInt tri, const Vec3 &w) {
+  Vec3 u{0, 0, 0};
+  for (int j = 0; j < 3; ++j)
+    for (int k = 0; k < 3; ++k) u[k] += w[j] * s.v[s.tri[tri][j]][k];
+  return u;
+}
 // u_b at every link, in the order of `links`.
 void LinkVelocities(const TriangleSurface &s, const std::vector<CutLink> &links, std::vector<Vec3> *ub);
 
