@@ -30,6 +30,11 @@ lbfe_add_validation(coupling_too_fast TIMEOUT 60 ARGS -scene moving-sphere ${CPL
 # several LB steps per FE step below are held to.
 lbfe_add_validation(coupling_fibre_in_flow TIMEOUT 300 ARGS -scene fibre-in-flow -steps 2000
                     CHECKS tip_deflection~rel:0.01 drag>0 tip_deflection=0.1341135:1.3e-6 drag=0.2646180:2.6e-6)
+# The same with every cut link's crossing computed exactly every step (-coupling_link_tolerance 0):
+# the default tolerance (1e-3) moved the tip deflection by 3.0e-7 and the drag by 2.2e-9 relative.
+lbfe_add_validation(coupling_fibre_in_flow_exact_links TIMEOUT 300
+                    ARGS -scene fibre-in-flow -steps 2000 -coupling_link_tolerance 0
+                    CHECKS tip_deflection~rel:0.01 tip_deflection=0.1341135:1.3e-6 drag=0.2646180:2.6e-6)
 
 # Several LB steps per FE step (the FE step k times longer, link forces averaged over its k LB
 # steps) give the 1:1 steady state: tip deflection and drag within 1e-5 of the 1:1 run (measured
