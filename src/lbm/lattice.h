@@ -108,7 +108,8 @@ class LatticeFluid {
   void Populations(PetscInt i, PetscInt j, PetscInt k, double f[kQ]) const;
 
   // --- the moving-boundary hook (moving_boundary.h) ---
-  // Collective (every rank calls it, with its own links, possibly none). Kept until replaced.
+  // Rank-local (no communication; each rank passes the links of the fluid nodes it owns, possibly
+  // none). Kept until replaced.
   PetscErrorCode SetMovingLinks(const std::vector<CutLink> &links);
   // Rank-local: new wall velocities for the links of the last SetMovingLinks call (same order and
   // count), without rebuilding the list — for a step whose cut links are those of the step before.

@@ -112,7 +112,7 @@ class FibreInFlowScene : public Scene {
     PetscCall(VecZeroEntries(u_static));
     PetscCall(VecZeroEntries(Fsum));
     const PetscInt k = coupling_.lb_steps_per_fe, nfe = std::max<PetscInt>(1, steps_ / k), from = nfe - nfe / 4;
-    Progress progress(ctx.comm, nfe, 1.0, (double)n[0] * n[1] * n[2] * k, "MLUPS", 1e-6, ctx.progress_interval);
+    Progress progress(ctx.comm, nfe, 0.0, (double)n[0] * n[1] * n[2] * k, "MLUPS", 1e-6, ctx.progress_interval);
     double drag = 0, tip = 0;
     PetscInt samples = 0;
     const double t0[3] = {ctx.timers.Seconds(Module::LBM), ctx.timers.Seconds(Module::Coupling),

@@ -97,7 +97,7 @@ class FixedSphereScene : public Scene {
     // 4. To a steady superficial velocity.
     const PetscInt k = coupling_.lb_steps_per_fe;
     const PetscInt window = std::max<PetscInt>(1, steady_.window / k), max_steps = steady_.max_steps / k;
-    Progress progress(ctx.comm, max_steps, 1.0, (double)L * L * L * k, "MLUPS", 1e-6, ctx.progress_interval);
+    Progress progress(ctx.comm, max_steps, 0.0, (double)L * L * L * k, "MLUPS", 1e-6, ctx.progress_interval);
     double previous = 0, U = 0, change = 1;
     bool converged = false;
     PetscInt steps = 0;

@@ -124,7 +124,7 @@ class MovingSphereScene : public Scene {
     }
     PetscCall(lf.WarnParameters(std::max(u_target_, std::sqrt(V[0] * V[0] + V[1] * V[1] + V[2] * V[2]))));
     const PetscInt total = settle + average;
-    Progress progress(ctx.comm, total, 1.0, (double)L_ * L_ * L_, "MLUPS", 1e-6, ctx.progress_interval);
+    Progress progress(ctx.comm, total, 0.0, (double)L_ * L_ * L_, "MLUPS", 1e-6, ctx.progress_interval);
     double sum = 0;
     const double cells = (double)L_ * L_ * L_;
     for (PetscInt s = 1; s <= total; ++s) {

@@ -104,7 +104,7 @@ class SettlingSphereScene : public Scene {
 
     // 4. Settle; terminal velocity relative to the mean volume flux, averaged over the last quarter.
     const PetscInt k = coupling_.lb_steps_per_fe, nfe = steps_ / k, from = nfe - nfe / 4;
-    Progress progress(ctx.comm, nfe, 1.0, cells * k, "MLUPS", 1e-6, ctx.progress_interval);
+    Progress progress(ctx.comm, nfe, 0.0, cells * k, "MLUPS", 1e-6, ctx.progress_interval);
     double sum = 0, travel = 0;
     PetscInt samples = 0;
     for (PetscInt s = 1; s <= nfe; ++s) {
