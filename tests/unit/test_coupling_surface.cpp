@@ -76,6 +76,57 @@ double BruteForceQ(const TriangleSurface &s, const LatticeBox &box, const CutLin
   return best;
 }
 
+// Body id of every node of the n^3 lattice, to compare against after an Update.
+std::vector<PetscInt> States(const SurfaceLattice &sl, PetscInt n) {
+  std::vector<PetscInt> st(n * n * n);
+  for (PetscInt k = 0; k < n; ++k)
+    for (PetscInt j = 0; j < n; ++j)
+      for (PetscInt i = 0; i < n; ++i) st[(k * n + j) * n + i] = sl.BodyAt({i, j, k});
+  return st;
+}
+
+// The largest vertex motion from `was` to `now`.
+double MaxMotion(const std::vector<Vec3> &now, const std::vector<Vec3> &was) {
+  double motion = 0;
+  for (size_t j = 0; j < now.size(); ++j) {
+    double d2 = 0;
+    for (int a = 0; a < 3; ++a) d2 += (now[j][a] - was[j][a]) * (now[j][a] - was[j][a]);
+    motion = std::max(motion, std::sqrt(d2));
+  }
+  return motion;
+}
+
+// An updated lattice against a fresh Build of the same surface: the node states over the box's
+// z-range, and the covered/uncovered lists against the states `before` the update. Returns the flips.
+int ExpectStatesAndFlipsOfAFreshBuild(const SurfaceLattice &moving, const SurfaceLattice &fresh, const LatticeBox &box,
+                                      PetscInt n, const std::vector<PetscInt> &before, int step) {
+  int differ = 0;
+  std::set<std::array<PetscInt, 3>> expect_cov, expect_unc, got_cov, got_unc;
+  for (PetscInt k = box.lo[2]; k < box.hi[2]; ++k)
+    for (PetscInt j = 0; j < n; ++j)
+      for (PetscInt i = 0; i < n; ++i) {
+        const PetscInt now = fresh.BodyAt({i, j, k}), old = before[(k * n + j) * n + i];
+        differ += moving.BodyAt({i, j, k}) != now;
+        if (old < 0 && now >= 0) expect_cov.insert({i, j, k});
+        if (old >= 0 && now < 0) expect_unc.insert({i, j, k});
+      }
+  EXPECT_EQ(differ, 0) << "step " << step;
+  for (const auto &f : moving.Covered()) got_cov.insert(f.node);
+  for (const auto &f : moving.Uncovered()) got_unc.insert(f.node);
+  EXPECT_EQ(got_cov, expect_cov) << "step " << step;
+  EXPECT_EQ(got_unc, expect_unc) << "step " << step;
+  return static_cast<int>(got_cov.size() + got_unc.size());
+}
+
+// Links that differ, to the bit, between two lists of equal length (in order).
+int MismatchedLinks(const std::vector<CutLink> &a, const std::vector<CutLink> &b) {
+  int mismatched = 0;
+  for (size_t l = 0; l < a.size(); ++l)
+    mismatched += a[l].node != b[l].node || a[l].dir != b[l].dir || a[l].q != b[l].q || a[l].tri != b[l].tri ||
+                  a[l].w != b[l].w || a[l].point != b[l].point || a[l].body != b[l].body;
+  return mismatched;
+}
+
 TEST(CouplingCrossing, LinesThroughSharedVerticesAndEdgesCrossABoxExactlyTwice) {
   // Box faces gridded at every lattice coordinate offset by 1/2: axis and diagonal lines through
   // nodes pass exactly through mesh vertices and edges, the case a naive test counts 0 or 2 times.
@@ -275,10 +326,7 @@ TEST(CouplingSurfaceLattice, MovingSphereUpdatesLocallyAndFlipsExactlyTheSweptNo
   const PetscInt total = 24 * 24 * 24;
   int covered = 0, uncovered = 0;
   for (int step = 1; step <= 8; ++step) {
-    std::vector<PetscInt> before(total);
-    for (PetscInt k = 0; k < 24; ++k)
-      for (PetscInt j = 0; j < 24; ++j)
-        for (PetscInt i = 0; i < 24; ++i) before[(k * 24 + j) * 24 + i] = moving.BodyAt({i, j, k});
+    const std::vector<PetscInt> before = States(moving, 24);
     for (auto &x : s.x) {
       x[0] += 0.125;
       x[1] += 0.03;
@@ -288,24 +336,10 @@ TEST(CouplingSurfaceLattice, MovingSphereUpdatesLocallyAndFlipsExactlyTheSweptNo
     SurfaceLattice fresh;
     ASSERT_EQ(fresh.Setup(box), 0);
     ASSERT_EQ(fresh.Build(s), 0);
-    std::set<std::array<PetscInt, 3>> expect_cov, expect_unc, got_cov, got_unc;
-    int differ = 0;
-    for (PetscInt k = 0; k < 24; ++k)
-      for (PetscInt j = 0; j < 24; ++j)
-        for (PetscInt i = 0; i < 24; ++i) {
-          const PetscInt now = fresh.BodyAt({i, j, k}), was = before[(k * 24 + j) * 24 + i];
-          differ += moving.BodyAt({i, j, k}) != now;
-          if (was < 0 && now >= 0) expect_cov.insert({i, j, k});
-          if (was >= 0 && now < 0) expect_unc.insert({i, j, k});
-        }
-    EXPECT_EQ(differ, 0) << "step " << step;
-    for (const auto &f : moving.Covered()) got_cov.insert(f.node);
-    for (const auto &f : moving.Uncovered()) got_unc.insert(f.node);
-    EXPECT_EQ(got_cov, expect_cov) << "step " << step;
-    EXPECT_EQ(got_unc, expect_unc) << "step " << step;
+    ExpectStatesAndFlipsOfAFreshBuild(moving, fresh, box, 24, before, step);
     EXPECT_EQ(moving.Links().size(), fresh.Links().size());
-    covered += static_cast<int>(got_cov.size());
-    uncovered += static_cast<int>(got_unc.size());
+    covered += static_cast<int>(moving.Covered().size());
+    uncovered += static_cast<int>(moving.Uncovered().size());
     // The closest surface point of a flipped node is within reach of the surface's motion.
     for (const auto &f : moving.Covered()) {
       double d2 = 0;
@@ -351,36 +385,14 @@ TEST(CouplingSurfaceLattice, IncrementalUpdateEqualsAFreshBuildOnAMovingDeformin
         s.x[j][0] += drift + bend * std::sin(0.5 * r[2]);
         s.x[j][1] += 0.3 * bend * r[0] / 5.1;
       }
-      std::vector<PetscInt> before(n * n * n);
-      for (PetscInt k = 0; k < n; ++k)
-        for (PetscInt j = 0; j < n; ++j)
-          for (PetscInt i = 0; i < n; ++i) before[(k * n + j) * n + i] = moving.BodyAt({i, j, k});
+      const std::vector<PetscInt> before = States(moving, n);
       ASSERT_EQ(moving.Update(s), 0) << "step " << step;
       SurfaceLattice fresh;
       ASSERT_EQ(fresh.Setup(box), 0);
       ASSERT_EQ(fresh.Build(s), 0);
-      int differ = 0;
-      std::set<std::array<PetscInt, 3>> expect_cov, expect_unc, got_cov, got_unc;
-      for (PetscInt k = box.lo[2]; k < box.hi[2]; ++k)
-        for (PetscInt j = 0; j < n; ++j)
-          for (PetscInt i = 0; i < n; ++i) {
-            const PetscInt now = fresh.BodyAt({i, j, k}), was = before[(k * n + j) * n + i];
-            differ += moving.BodyAt({i, j, k}) != now;
-            if (was < 0 && now >= 0) expect_cov.insert({i, j, k});
-            if (was >= 0 && now < 0) expect_unc.insert({i, j, k});
-          }
-      EXPECT_EQ(differ, 0) << "step " << step;
-      for (const auto &f : moving.Covered()) got_cov.insert(f.node);
-      for (const auto &f : moving.Uncovered()) got_unc.insert(f.node);
-      EXPECT_EQ(got_cov, expect_cov) << "step " << step;
-      EXPECT_EQ(got_unc, expect_unc) << "step " << step;
-      const auto &a = moving.Links(), &b = fresh.Links();
-      ASSERT_EQ(a.size(), b.size()) << "step " << step;
-      int mismatched = 0;
-      for (size_t l = 0; l < a.size(); ++l)
-        mismatched += a[l].node != b[l].node || a[l].dir != b[l].dir || a[l].q != b[l].q || a[l].tri != b[l].tri ||
-                      a[l].w != b[l].w || a[l].point != b[l].point || a[l].body != b[l].body;
-      EXPECT_EQ(mismatched, 0) << "step " << step;
+      ExpectStatesAndFlipsOfAFreshBuild(moving, fresh, box, n, before, step);
+      ASSERT_EQ(moving.Links().size(), fresh.Links().size()) << "step " << step;
+      EXPECT_EQ(MismatchedLinks(moving.Links(), fresh.Links()), 0) << "step " << step;
     }
     // Both paths ran: links re-evaluated in place on most breathing steps, layouts and link sets
     // rebuilt once the drift outgrew the slack and nodes flipped.
@@ -422,45 +434,17 @@ TEST(CouplingSurfaceLattice, CreepingSurfaceWithItsMotionBoundEqualsAFreshBuild)
         s.x[j][0] += drift + bend * std::sin(0.5 * r[2]);
         s.x[j][1] += 0.3 * bend * r[0] / 5.1;
       }
-      double motion = 0;
-      for (size_t j = 0; j < s.x.size(); ++j) {
-        double d2 = 0;
-        for (int a = 0; a < 3; ++a) d2 += (s.x[j][a] - was[j][a]) * (s.x[j][a] - was[j][a]);
-        motion = std::max(motion, std::sqrt(d2));
-      }
-      std::vector<PetscInt> before(n * n * n);
-      for (PetscInt k = 0; k < n; ++k)
-        for (PetscInt j = 0; j < n; ++j)
-          for (PetscInt i = 0; i < n; ++i) before[(k * n + j) * n + i] = moving.BodyAt({i, j, k});
+      const double motion = MaxMotion(s.x, was);
+      const std::vector<PetscInt> before = States(moving, n);
       ASSERT_EQ(moving.Update(s, motion), 0) << "step " << step;
       reclassified += moving.LastReclassified();
       SurfaceLattice fresh;
       ASSERT_EQ(fresh.Setup(box), 0);
       ASSERT_EQ(fresh.Build(s), 0);
-      int differ = 0;
-      std::set<std::array<PetscInt, 3>> expect_cov, expect_unc, got_cov, got_unc;
-      for (PetscInt k = box.lo[2]; k < box.hi[2]; ++k)
-        for (PetscInt j = 0; j < n; ++j)
-          for (PetscInt i = 0; i < n; ++i) {
-            const PetscInt now = fresh.BodyAt({i, j, k}), old = before[(k * n + j) * n + i];
-            differ += moving.BodyAt({i, j, k}) != now;
-            if (old < 0 && now >= 0) expect_cov.insert({i, j, k});
-            if (old >= 0 && now < 0) expect_unc.insert({i, j, k});
-          }
-      EXPECT_EQ(differ, 0) << "step " << step;
-      for (const auto &f : moving.Covered()) got_cov.insert(f.node);
-      for (const auto &f : moving.Uncovered()) got_unc.insert(f.node);
-      EXPECT_EQ(got_cov, expect_cov) << "step " << step;
-      EXPECT_EQ(got_unc, expect_unc) << "step " << step;
-      flips += static_cast<int>(got_cov.size() + got_unc.size());
-      const auto &a = moving.Links(), &b = fresh.Links();
-      ASSERT_EQ(a.size(), b.size()) << "step " << step;
-      int mismatched = 0;
-      for (size_t l = 0; l < a.size(); ++l)
-        mismatched += a[l].node != b[l].node || a[l].dir != b[l].dir || a[l].q != b[l].q || a[l].tri != b[l].tri ||
-                      a[l].w != b[l].w || a[l].point != b[l].point || a[l].body != b[l].body;
-      EXPECT_EQ(mismatched, 0) << "step " << step;
-      link_steps += a.size();
+      flips += ExpectStatesAndFlipsOfAFreshBuild(moving, fresh, box, n, before, step);
+      ASSERT_EQ(moving.Links().size(), fresh.Links().size()) << "step " << step;
+      EXPECT_EQ(MismatchedLinks(moving.Links(), fresh.Links()), 0) << "step " << step;
+      link_steps += moving.Links().size();
     }
     // The cheap paths ran: nodes flipped and only their neighbourhoods were re-collected, most link
     // evaluations re-tested one triangle (measured: 30 % searched all candidates, those of the start,
@@ -502,13 +486,8 @@ TEST(CouplingSurfaceLattice, SheetSlidingIntoALinkTakesOverItsCrossing) {
     ASSERT_EQ(fresh.Setup(box), 0);
     ASSERT_EQ(fresh.Build(s), 0);
     EXPECT_TRUE(moving.Covered().empty() && moving.Uncovered().empty()) << "step " << step;
-    const auto &a = moving.Links(), &b = fresh.Links();
-    ASSERT_EQ(a.size(), b.size()) << "step " << step;
-    int mismatched = 0;
-    for (size_t l = 0; l < a.size(); ++l)
-      mismatched += a[l].node != b[l].node || a[l].dir != b[l].dir || a[l].q != b[l].q || a[l].tri != b[l].tri ||
-                    a[l].w != b[l].w || a[l].point != b[l].point;
-    EXPECT_EQ(mismatched, 0) << "step " << step;
+    ASSERT_EQ(moving.Links().size(), fresh.Links().size()) << "step " << step;
+    EXPECT_EQ(MismatchedLinks(moving.Links(), fresh.Links()), 0) << "step " << step;
   }
   EXPECT_NEAR(q_of_link(moving), 0.2, 1e-12);
   EXPECT_EQ(moving.LayoutBuilds(), 1) << "the sheet moved 0.08 < kSlack: one layout throughout";
@@ -549,12 +528,7 @@ TEST(CouplingSurfaceLattice, KeptCrossingsStayWithinTheToleranceBound) {
         s.x[j][0] += drift + bend * std::sin(0.5 * r[2]);
         s.x[j][1] += 0.3 * bend * r[0] / 5.1;
       }
-      double motion = 0;
-      for (size_t j = 0; j < s.x.size(); ++j) {
-        double d2 = 0;
-        for (int a = 0; a < 3; ++a) d2 += (s.x[j][a] - was[j][a]) * (s.x[j][a] - was[j][a]);
-        motion = std::max(motion, std::sqrt(d2));
-      }
+      const double motion = MaxMotion(s.x, was);
       ASSERT_LT(motion, tol);
       ASSERT_EQ(moving.Update(s, motion), 0) << "step " << step;
       flips += static_cast<int>(moving.Covered().size() + moving.Uncovered().size());
