@@ -814,16 +814,20 @@ PetscErrorCode SurfaceLattice::EvaluateLinks() {
     }
     double tc;
     Vec3 w;
+    // The crossing at line coordinate t with weights w becomes the link's.
+    auto take = [&](double t, const Vec3 &wt) {
+      best->q = t;
+      best->tri = pl.tri;
+      best->w = wt;
+      const Vec3 x = Combine(pl.p, wt);
+      for (int a = 0; a < 3; ++a) best->point[a] = x[a] - pl.shift[a];
+      return true;
+    };
     if (known) {
       if (!CrossLineInFrame(o, kVelocity[i], kFrames.f[i], pl.p, &tc, &w, nullptr) || tc < -kEndTolerance ||
           tc > 1 + kEndTolerance)
         return false;
-      best->q = tc;
-      best->tri = pl.tri;
-      best->w = w;
-      const Vec3 x = Combine(pl.p, w);
-      for (int a = 0; a < 3; ++a) best->point[a] = x[a] - pl.shift[a];
-      return true;
+      return take(tc, w);
     }
     // Both ends clearly on one side of the triangle's plane: no crossing. Only a quick reject; the
     // margin leaves every near-plane case to the watertight test.
@@ -847,12 +851,7 @@ PetscErrorCode SurfaceLattice::EvaluateLinks() {
       return false;
     }
     if (tc >= best->q) return false;
-    best->q = tc;
-    best->tri = pl.tri;
-    best->w = w;
-    const Vec3 x = Combine(pl.p, w);
-    for (int a = 0; a < 3; ++a) best->point[a] = x[a] - pl.shift[a];
-    return true;
+    return take(tc, w);
   };
   // Below this a clearance is not trusted to decide a floating-point predicate.
   constexpr double kClearanceFloor = 1e-7;
