@@ -15,6 +15,7 @@
 #include "lbm/references.h"
 #include "lbm/steady.h"
 #include "scenes/scene.h"
+#include "scenes/sphere_cell_options.h"
 
 namespace lbfe {
 namespace {
@@ -25,9 +26,7 @@ class FixedSphereScene : public Scene {
     PetscFunctionBeginUser;
     OptionsBlock opts(ctx.comm, "fixed-sphere: clamped FE sphere in a periodic cell", &ctx.summary.Options());
     PetscCall(opts.Begin());
-    PetscCall(opts.Real("-solid_fraction", "sphere volume fraction c (simple cubic: c <= pi/6)", &c_, 0.0, M_PI / 6,
-                        true, false));
-    PetscCall(opts.Real("-diameter_lu", "sphere diameter in lattice units (sets the cube side)", &d_, 4.0));
+    PetscCall(ReadSphereCellOptions(opts, 4.0, &c_, &d_));
     PetscCall(opts.Real("-u_target", "superficial velocity the drive aims at (lattice units)", &u_target_, 0.0, 0.1,
                         true));
     PetscCall(opts.Bool("-compare_static", "also run the cell with the lattice's static sphere (sphere-array)",

@@ -14,6 +14,7 @@
 #include "geometry/microstructure.h"
 #include "lbm/references.h"
 #include "scenes/scene.h"
+#include "scenes/sphere_cell_options.h"
 
 namespace lbfe {
 namespace {
@@ -24,9 +25,7 @@ class MovingSphereScene : public Scene {
     PetscFunctionBeginUser;
     OptionsBlock opts(ctx.comm, "moving-sphere: prescribed sphere motion vs the fixed sphere", &ctx.summary.Options());
     PetscCall(opts.Begin());
-    PetscCall(opts.Real("-solid_fraction", "sphere volume fraction c (simple cubic: c <= pi/6)", &c_, 0.0, M_PI / 6,
-                        true, false));
-    PetscCall(opts.Real("-diameter_lu", "sphere diameter in lattice units (sets the cube side)", &d_, 4.0));
+    PetscCall(ReadSphereCellOptions(opts, 4.0, &c_, &d_));
     PetscCall(opts.Real("-u_target", "relative superficial velocity the drive aims at (lattice units)", &u_target_,
                         0.0, 0.1, true));
     std::vector<PetscReal> v(velocity_.begin(), velocity_.end());

@@ -15,6 +15,7 @@
 #include "geometry/microstructure.h"
 #include "lbm/references.h"
 #include "scenes/scene.h"
+#include "scenes/sphere_cell_options.h"
 
 namespace lbfe {
 namespace {
@@ -28,9 +29,7 @@ class SettlingSphereScene : public Scene {
     PetscCall(opts.Begin());
     PetscCall(opts.Real("-density_ratio", "sphere over fluid density rho_s / rho_f (> 1 settles)", &ratio_, 1.0,
                         PETSC_MAX_REAL, true));
-    PetscCall(opts.Real("-solid_fraction", "sphere volume fraction c of the periodic cube", &c_, 0.0, M_PI / 6, true,
-                        false));
-    PetscCall(opts.Real("-diameter_lu", "sphere diameter in lattice units (sets the cube side)", &d_, 4.0));
+    PetscCall(ReadSphereCellOptions(opts, 4.0, &c_, &d_));
     PetscCall(opts.Real("-u_target", "terminal velocity the gravity is chosen for (lattice units)", &u_target_, 0.0,
                         0.05, true));
     PetscCall(opts.Int("-steps", "LB steps to run (terminal velocity averaged over the last quarter)", &steps_, 100));

@@ -9,6 +9,7 @@
 #include "lbm/cell_flow.h"
 #include "lbm/references.h"
 #include "scenes/scene.h"
+#include "scenes/sphere_cell_options.h"
 
 namespace lbfe {
 
@@ -18,9 +19,7 @@ class SphereArrayScene : public Scene {
     PetscFunctionBeginUser;
     OptionsBlock opts(ctx.comm, "sphere-array: drag of a simple cubic sphere array", &ctx.summary.Options());
     PetscCall(opts.Begin());
-    PetscCall(opts.Real("-solid_fraction", "sphere volume fraction c (simple cubic: c <= pi/6)", &c_, 0.0, M_PI / 6,
-                        true, false));
-    PetscCall(opts.Real("-diameter_lu", "sphere diameter in lattice units (sets the cube side)", &d_, 2.0));
+    PetscCall(ReadSphereCellOptions(opts, 2.0, &c_, &d_));
     PetscCall(opts.Bool("-match_lattice_fraction",
                         "with -lbm_boundary halfway, build the body so that its lattice solid fraction matches -solid_fraction",
                         &match_));
