@@ -203,7 +203,7 @@ void LatticeFluid::AddStaticLinks(std::int64_t src) {
       if (frac < 0.5 && type_[b] == kFluid) behind = b;
       if (frac < 0.5 && behind < 0) frac = 0.5;
     }
-    links_.push_back({src, dst, q, body_[dst], r, frac, behind});
+    links_.push_back({src, q, body_[dst], r, frac, behind});
   }
 }
 
@@ -278,7 +278,17 @@ PetscErrorCode LatticeFluid::Exchange(bool push) {
           for (std::int64_t ja = alo; ja < ahi; ++ja) s[layer * sd[d] + ja * sd[a] + jb * sd[b]] = buf[m++] + add;
       }
     };
+    // The four planes of this axis: what goes up (to the high neighbour's low side), what goes down,
+    // and where each arrives. Push moves halo layers into boundary layers, pull the reverse.
+    struct Plane {
+      std::int64_t layer;
+      const int *qs;
+    };
     const std::int64_t last = size_[d];
+    const Plane send_up = push ? Plane{last + 1, up} : Plane{last, down};
+    const Plane send_down = push ? Plane{0, down} : Plane{1, up};
+    const Plane recv_low = push ? Plane{1, up} : Plane{0, down};
+    const Plane recv_high = push ? Plane{last, down} : Plane{last + 1, up};
     // Periodic pressure jump (a density step across the periodic boundary, Zhang & Kwok 2006):
     // populations entering at the inlet gain w_i Δρ, those re-entering at the outlet lose it.
     const bool jump = params_.pressure_axis == d;
@@ -286,35 +296,24 @@ PetscErrorCode LatticeFluid::Exchange(bool push) {
     const double out = jump && start_[d] + size_[d] == n_[d] ? -params_.pressure_drop : 0.0;
     if (nbr_[d][0] == rank_ && nbr_[d][1] == rank_) {
       // This rank is its own neighbour (a periodic axis it does not share): copy in place, without
-      // buffers or messages; what it would send up arrives at its low side and vice versa.
-      auto copy = [&](std::int64_t from, std::int64_t to, const int *qs, double shift) {
+      // buffers or messages; what it sends up arrives at its low side and vice versa.
+      auto copy = [&](const Plane &from, const Plane &to, double shift) {
         for (int t = 0; t < 5; ++t) {
-          double *s = Slot(qs[t]);
-          const double add = shift * kW[qs[t]];
+          double *s = Slot(to.qs[t]);
+          const double add = shift * kW[to.qs[t]];
           for (std::int64_t jb = blo; jb < bhi; ++jb)
             for (std::int64_t ja = alo; ja < ahi; ++ja) {
               const std::int64_t c = ja * sd[a] + jb * sd[b];
-              s[to * sd[d] + c] = s[from * sd[d] + c] + add;
+              s[to.layer * sd[d] + c] = s[from.layer * sd[d] + c] + add;
             }
         }
       };
-      if (push) {
-        copy(last + 1, 1, up, in);
-        copy(0, last, down, out);
-      } else {
-        copy(last, 0, down, in);
-        copy(1, last + 1, up, out);
-      }
+      copy(send_up, recv_low, in);
+      copy(send_down, recv_high, out);
       continue;
     }
-    // to the high neighbour, to the low neighbour; from the low neighbour, from the high neighbour
-    if (push) {
-      pack(sendbuf_.data(), last + 1, up);
-      pack(sendbuf_.data() + count, 0, down);
-    } else {
-      pack(sendbuf_.data(), last, down);
-      pack(sendbuf_.data() + count, 1, up);
-    }
+    pack(sendbuf_.data(), send_up.layer, send_up.qs);
+    pack(sendbuf_.data() + count, send_down.layer, send_down.qs);
     MPI_Request req[4];
     const int tag_up = 700 + 2 * d, tag_down = 701 + 2 * d;
     PetscCallMPI(MPI_Irecv(recvbuf_.data(), (int)count, MPI_DOUBLE, nbr_[d][0], tag_up, comm_, &req[0]));
@@ -322,8 +321,8 @@ PetscErrorCode LatticeFluid::Exchange(bool push) {
     PetscCallMPI(MPI_Isend(sendbuf_.data(), (int)count, MPI_DOUBLE, nbr_[d][1], tag_up, comm_, &req[2]));
     PetscCallMPI(MPI_Isend(sendbuf_.data() + count, (int)count, MPI_DOUBLE, nbr_[d][0], tag_down, comm_, &req[3]));
     PetscCallMPI(MPI_Waitall(4, req, MPI_STATUSES_IGNORE));
-    if (nbr_[d][0] != MPI_PROC_NULL) unpack(recvbuf_.data(), push ? 1 : 0, push ? up : down, in);
-    if (nbr_[d][1] != MPI_PROC_NULL) unpack(recvbuf_.data() + count, push ? last : last + 1, push ? down : up, out);
+    if (nbr_[d][0] != MPI_PROC_NULL) unpack(recvbuf_.data(), recv_low.layer, recv_low.qs, in);
+    if (nbr_[d][1] != MPI_PROC_NULL) unpack(recvbuf_.data() + count, recv_high.layer, recv_high.qs, out);
   }
   PetscFunctionReturn(0);
 }
@@ -564,7 +563,7 @@ PetscErrorCode LatticeFluid::SetMovingLinks(const std::vector<CutLink> &links) {
     PetscCheck(L.dir >= 1 && L.dir < kQ, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
                "Moving link direction %d: need 1..18 (D3Q19 index, d3q19.h)", L.dir);
     const std::int64_t src = Local(L.node[0], L.node[1], L.node[2]);
-    moving_.push_back({src, src + Offset(L.dir), L.dir, WallCorrection(L.dir, L.u_wall.data())});
+    moving_.push_back({src, L.dir, WallCorrection(L.dir, L.u_wall.data())});
   }
   moving_force_.assign(moving_.size(), {0.0, 0.0, 0.0});
   hook_used_ = true;

@@ -149,14 +149,14 @@ class LatticeFluid {
 
  private:
   struct StaticLink {
-    std::int64_t src, dst;      // local flat indices: owned fluid node, node beyond the link
+    std::int64_t src;           // local flat index of the owned fluid node (Post/Incoming find the rest)
     int dir, body;              // direction into the solid; body id (−1: a wall)
     std::array<double, 3> r;    // link midpoint (global lattice coordinates), the torque lever arm
     double q;                   // wall distance fraction (1/2: half-way)
     std::int64_t behind;        // fluid node x − c_b for q < 1/2 interpolation, −1: none
   };
   struct MovingLink {
-    std::int64_t src, dst;
+    std::int64_t src;
     int dir;
     double correction;  // 2 w_b ρ₀ (c_b·u_b)/c_s²
   };
