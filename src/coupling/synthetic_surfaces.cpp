@@ -92,4 +92,20 @@ void AppendBox(const Vec3 &lo, const Vec3 &hi, int cells, PetscInt body, Triangl
         }
 }
 
+SourceSurface RigidSourceSurface(const TriangleSurface &s, const Vec3 &shift, const Vec3 &v, PetscMPIInt rank,
+                                 PetscMPIInt size) {
+  SourceSurface out;
+  for (size_t t = 0; t < s.tri.size(); ++t)
+    if ((PetscMPIInt)(t % size) == rank) {
+      out.tri.push_back(s.tri[t]);
+      out.body.push_back(s.body[t]);
+    }
+  for (size_t j = 0; j < s.x.size(); ++j) {
+    out.vertex.push_back((PetscInt)j);
+    out.x.push_back({s.x[j][0] + shift[0], s.x[j][1] + shift[1], s.x[j][2] + shift[2]});
+    out.v.push_back(v);
+  }
+  return out;
+}
+
 }  // namespace lbfe::coupling

@@ -95,18 +95,7 @@ class MovingSphereScene : public Scene {
     for (auto &x : sphere.x)
       for (int a = 0; a < 3; ++a) x[a] = centre + (x[a] - centre) * scale;
     auto mine = [&](PetscInt step) {
-      coupling::SourceSurface s;
-      for (size_t t = 0; t < sphere.tri.size(); ++t)
-        if ((PetscMPIInt)(t % size) == rank) {
-          s.tri.push_back(sphere.tri[t]);
-          s.body.push_back(0);
-        }
-      for (size_t j = 0; j < sphere.x.size(); ++j) {
-        s.vertex.push_back((PetscInt)j);
-        s.x.push_back({sphere.x[j][0] + step * V[0], sphere.x[j][1] + step * V[1], sphere.x[j][2] + step * V[2]});
-        s.v.push_back(V);
-      }
-      return s;
+      return coupling::RigidSourceSurface(sphere, {step * V[0], step * V[1], step * V[2]}, V, rank, size);
     };
     lbm::FluidParams p = fluid_;
     p.force = {G_, 0, 0};

@@ -38,20 +38,7 @@ PetscErrorCode RunMovingSphere(MPI_Comm comm, History *h) {
   TriangleSurface sphere;
   AppendIcosphere({6.0, 8.0, 8.0}, kRadius, 2, 0, &sphere);
   const Vec3 V{kSpeed, 0, 0};
-  auto mine = [&](PetscInt step) {
-    SourceSurface s;
-    for (size_t t = 0; t < sphere.tri.size(); ++t)
-      if ((PetscMPIInt)(t % size) == rank) {
-        s.tri.push_back(sphere.tri[t]);
-        s.body.push_back(0);
-      }
-    for (size_t j = 0; j < sphere.x.size(); ++j) {
-      s.vertex.push_back((PetscInt)j);
-      s.x.push_back({sphere.x[j][0] + step * V[0], sphere.x[j][1], sphere.x[j][2]});
-      s.v.push_back(V);
-    }
-    return s;
-  };
+  auto mine = [&](PetscInt step) { return RigidSourceSurface(sphere, {step * V[0], 0.0, 0.0}, V, rank, size); };
   lbfe::lbm::FluidParams p;
   p.tau = 0.8;
   const bool periodic[3] = {true, true, true};
