@@ -76,6 +76,24 @@ double BruteForceQ(const TriangleSurface &s, const LatticeBox &box, const CutLin
   return best;
 }
 
+// The whole periodic n^3 box and a rank's upper half of it (z from n/2).
+std::vector<LatticeBox> WholeAndHalfBox(PetscInt n) {
+  LatticeBox half = WholeBox(n, true);
+  half.lo = {0, 0, n / 2};
+  return {WholeBox(n, true), half};
+}
+
+// The test sphere of the Update tests (centre (11.3, 11.9, 12.2), radius 5.1) from its rest
+// positions x0: scaled by 1 + breathe about the centre, shifted by drift along x, bent by bend.
+void DeformSphere(const std::vector<Vec3> &x0, double breathe, double drift, double bend, std::vector<Vec3> *x) {
+  for (size_t j = 0; j < x0.size(); ++j) {
+    const Vec3 r{x0[j][0] - 11.3, x0[j][1] - 11.9, x0[j][2] - 12.2};
+    for (int a = 0; a < 3; ++a) (*x)[j][a] = x0[j][a] + breathe * r[a];
+    (*x)[j][0] += drift + bend * std::sin(0.5 * r[2]);
+    (*x)[j][1] += 0.3 * bend * r[0] / 5.1;
+  }
+}
+
 // Body id of every node of the n^3 lattice, to compare against after an Update.
 std::vector<PetscInt> States(const SurfaceLattice &sl, PetscInt n) {
   std::vector<PetscInt> st(n * n * n);
@@ -365,9 +383,7 @@ TEST(CouplingSurfaceLattice, IncrementalUpdateEqualsAFreshBuildOnAMovingDeformin
   // and the flipped nodes of a fresh Build at the same position, on the whole box and on a rank's
   // half of it.
   const PetscInt n = 24;
-  LatticeBox half = WholeBox(n, true);
-  half.lo = {0, 0, 12};
-  for (const LatticeBox &box : {WholeBox(n, true), half}) {
+  for (const LatticeBox &box : WholeAndHalfBox(n)) {
     TriangleSurface s;
     lbfe::coupling::AppendIcosphere({11.3, 11.9, 12.2}, 5.1, 3, 0, &s);
     const std::vector<Vec3> x0 = s.x;
@@ -379,12 +395,7 @@ TEST(CouplingSurfaceLattice, IncrementalUpdateEqualsAFreshBuildOnAMovingDeformin
     for (int step = 1; step <= steps; ++step) {
       const double breathe = step <= 10 ? 1e-4 * std::sin(0.7 * step) : 0.0;
       const double drift = step <= 10 ? 0.0 : 0.05 * (step - 10), bend = step <= 10 ? 0.0 : 0.01 * (step - 10);
-      for (size_t j = 0; j < s.x.size(); ++j) {
-        const Vec3 r{x0[j][0] - 11.3, x0[j][1] - 11.9, x0[j][2] - 12.2};
-        for (int a = 0; a < 3; ++a) s.x[j][a] = x0[j][a] + breathe * r[a];
-        s.x[j][0] += drift + bend * std::sin(0.5 * r[2]);
-        s.x[j][1] += 0.3 * bend * r[0] / 5.1;
-      }
+      DeformSphere(x0, breathe, drift, bend, &s.x);
       const std::vector<PetscInt> before = States(moving, n);
       ASSERT_EQ(moving.Update(s), 0) << "step " << step;
       SurfaceLattice fresh;
@@ -411,9 +422,7 @@ TEST(CouplingSurfaceLattice, CreepingSurfaceWithItsMotionBoundEqualsAFreshBuild)
   // few steps) must still give, every step, the states, links (to the bit) and flipped nodes of a
   // fresh Build, on the whole box and on a rank's half of it.
   const PetscInt n = 24;
-  LatticeBox half = WholeBox(n, true);
-  half.lo = {0, 0, 12};
-  for (const LatticeBox &box : {WholeBox(n, true), half}) {
+  for (const LatticeBox &box : WholeAndHalfBox(n)) {
     TriangleSurface s;
     lbfe::coupling::AppendIcosphere({11.3, 11.9, 12.2}, 5.1, 3, 0, &s);
     const std::vector<Vec3> x0 = s.x;
@@ -428,12 +437,7 @@ TEST(CouplingSurfaceLattice, CreepingSurfaceWithItsMotionBoundEqualsAFreshBuild)
     for (int step = 1; step <= steps; ++step) {
       const double drift = 0.003 * step, bend = 0.0005 * step;
       const std::vector<Vec3> was = s.x;
-      for (size_t j = 0; j < s.x.size(); ++j) {
-        const Vec3 r{x0[j][0] - 11.3, x0[j][1] - 11.9, x0[j][2] - 12.2};
-        s.x[j] = x0[j];
-        s.x[j][0] += drift + bend * std::sin(0.5 * r[2]);
-        s.x[j][1] += 0.3 * bend * r[0] / 5.1;
-      }
+      DeformSphere(x0, 0.0, drift, bend, &s.x);
       const double motion = MaxMotion(s.x, was);
       const std::vector<PetscInt> before = States(moving, n);
       ASSERT_EQ(moving.Update(s, motion), 0) << "step " << step;
@@ -504,9 +508,7 @@ TEST(CouplingSurfaceLattice, KeptCrossingsStayWithinTheToleranceBound) {
   // the crossing point is the kept weights at the current vertices.
   const double tol = 1e-3;
   const PetscInt n = 24;
-  LatticeBox half = WholeBox(n, true);
-  half.lo = {0, 0, 12};
-  for (const LatticeBox &box : {WholeBox(n, true), half}) {
+  for (const LatticeBox &box : WholeAndHalfBox(n)) {
     TriangleSurface s;
     lbfe::coupling::AppendIcosphere({11.3, 11.9, 12.2}, 5.1, 3, 0, &s);
     const std::vector<Vec3> x0 = s.x;
@@ -522,12 +524,7 @@ TEST(CouplingSurfaceLattice, KeptCrossingsStayWithinTheToleranceBound) {
     for (int step = 1; step <= steps; ++step) {
       const double drift = 2e-4 * step, bend = 1e-4 * step;
       const std::vector<Vec3> was = s.x;
-      for (size_t j = 0; j < s.x.size(); ++j) {
-        const Vec3 r{x0[j][0] - 11.3, x0[j][1] - 11.9, x0[j][2] - 12.2};
-        s.x[j] = x0[j];
-        s.x[j][0] += drift + bend * std::sin(0.5 * r[2]);
-        s.x[j][1] += 0.3 * bend * r[0] / 5.1;
-      }
+      DeformSphere(x0, 0.0, drift, bend, &s.x);
       const double motion = MaxMotion(s.x, was);
       ASSERT_LT(motion, tol);
       ASSERT_EQ(moving.Update(s, motion), 0) << "step " << step;
