@@ -6,6 +6,7 @@
 #include <cmath>
 #include <memory>
 
+#include "lattice_compare.h"
 #include "lbm/lattice.h"
 
 namespace {
@@ -28,23 +29,13 @@ double Compare(const LatticeFluid &par, const LatticeFluid &ser, const PetscInt 
     if (procs[d] == 1) EXPECT_EQ(size[d], n[d]) << "axis " << d << " must not be split";
     else EXPECT_LT(size[d], n[d]) << "axis " << d << " must be split";
   }
-  double diff = 0.0, umax = 0.0;
-  for (PetscInt k = start[2]; k < start[2] + size[2]; ++k)
-    for (PetscInt j = start[1]; j < start[1] + size[1]; ++j)
-      for (PetscInt i = start[0]; i < start[0] + size[0]; ++i) {
-        EXPECT_EQ(par.TypeAt(i, j, k), ser.TypeAt(i, j, k));
-        if (par.TypeAt(i, j, k) != kFluid) continue;
-        double a[kQ], b[kQ];
-        par.Populations(i, j, k, a);
-        ser.Populations(i, j, k, b);
-        for (int q = 0; q < kQ; ++q) diff = std::max(diff, std::fabs(a[q] - b[q]));
-        double rho, u[3];
-        ser.Macroscopic(i, j, k, &rho, u);
-        umax = std::max(umax, std::fabs(u[0]));
-      }
+  double umax = 0.0;
+  const double global = MaxPopulationDifference(par, ser, [&](PetscInt i, PetscInt j, PetscInt k) {
+    double rho, u[3];
+    ser.Macroscopic(i, j, k, &rho, u);
+    umax = std::max(umax, std::fabs(u[0]));
+  });
   EXPECT_GT(umax, 1e-4) << "the flow must have developed for the comparison to mean anything";
-  double global;
-  MPI_Allreduce(&diff, &global, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
   return global;
 }
 

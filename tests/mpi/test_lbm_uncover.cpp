@@ -9,6 +9,7 @@
 #include <set>
 #include <vector>
 
+#include "lattice_compare.h"
 #include "lbm/lattice.h"
 
 namespace {
@@ -84,24 +85,7 @@ struct Pair {
     *spread = hi - lo;
     for (const Node &g : all) covered.erase(g);
   }
-  double MaxDifference() {
-    PetscInt s[3], z[3];
-    par.Ownership(s, z);
-    double diff = 0.0;
-    for (PetscInt k = s[2]; k < s[2] + z[2]; ++k)
-      for (PetscInt j = s[1]; j < s[1] + z[1]; ++j)
-        for (PetscInt i = s[0]; i < s[0] + z[0]; ++i) {
-          EXPECT_EQ(par.TypeAt(i, j, k), ser.TypeAt(i, j, k));
-          if (par.TypeAt(i, j, k) != kFluid) continue;
-          double a[kQ], b[kQ];
-          par.Populations(i, j, k, a);
-          ser.Populations(i, j, k, b);
-          for (int q = 0; q < kQ; ++q) diff = std::max(diff, std::fabs(a[q] - b[q]));
-        }
-    double global;
-    MPI_Allreduce(&diff, &global, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
-    return global;
-  }
+  double MaxDifference() const { return MaxPopulationDifference(par, ser); }
 };
 
 TEST(LatticeUncover, TwoRanksMatchOneRank) {
