@@ -90,25 +90,24 @@ PetscErrorCode LatticeCoupling::SetLinks(bool relist) {
   PetscFunctionBeginUser;
   StageTimer timer(seconds_, CouplingStage::SetLinks);
   const auto &links = lattice_.Links();
-  LinkVelocities(local_, links, &link_velocity_);
   counters_.links = static_cast<PetscInt>(links.size());
-  // The same links in the same order as the fluid holds: only u_b is new. (Their q may have been
-  // re-evaluated, but the fluid's half-way bounce-back takes none: were it to use q, the fluid
+  // The same links in the same order as the fluid holds: only c_b.u_b is new. (Their q may have
+  // been re-evaluated, but the fluid's half-way bounce-back takes none: were it to use q, the fluid
   // would need it here too.)
   links_stale_ = links_stale_ || relist;
-  if (!links_stale_) {
-    PetscCall(fluid_->SetMovingLinkVelocities(link_velocity_));
-    PetscFunctionReturn(0);
+  if (links_stale_) {
+    fluid_links_.resize(links.size());
+    for (size_t l = 0; l < links.size(); ++l) {
+      fluid_links_[l].node = links[l].node;
+      fluid_links_[l].dir = links[l].dir;
+      fluid_links_[l].q = links[l].q;
+      fluid_links_[l].u_wall = {0, 0, 0};  // set below, as on every step
+    }
+    PetscCall(fluid_->SetMovingLinks(fluid_links_));
+    links_stale_ = false;
   }
-  fluid_links_.resize(links.size());
-  for (size_t l = 0; l < links.size(); ++l) {
-    fluid_links_[l].node = links[l].node;
-    fluid_links_[l].dir = links[l].dir;
-    fluid_links_[l].q = links[l].q;
-    fluid_links_[l].u_wall = link_velocity_[l];
-  }
-  PetscCall(fluid_->SetMovingLinks(fluid_links_));
-  links_stale_ = false;
+  transfer_.WallSpeeds(local_, &wall_speed_);
+  PetscCall(fluid_->SetMovingLinkWallSpeeds(wall_speed_));
   PetscFunctionReturn(0);
 }
 
@@ -117,6 +116,7 @@ PetscErrorCode LatticeCoupling::Start(const SourceSurface &mine) {
   PetscCheck(fluid_, PETSC_COMM_SELF, PETSC_ERR_ORDER, "LatticeCoupling::Start called before Setup");
   PetscCall(exchange_.Route(mine, true, &local_));
   PetscCall(lattice_.Build(local_));
+  transfer_.Assign(lattice_.Links());
   const LatticeBox &b = lattice_.Box();
   double discard[3];
   for (PetscInt k = b.lo[2]; k < b.hi[2]; ++k)
@@ -136,28 +136,17 @@ PetscErrorCode LatticeCoupling::Start(const SourceSurface &mine) {
 PetscErrorCode LatticeCoupling::CollectLinkForces() {
   PetscFunctionBeginUser;
   StageTimer timer(seconds_, CouplingStage::LinkForces);
-  const auto &f = fluid_->MovingLinkForces();
-  const auto &links = lattice_.Links();
-  PetscCheck(f.size() == links.size(), PETSC_COMM_SELF, PETSC_ERR_PLIB,
-             "the fluid returned %zu link forces for %zu links", f.size(), links.size());
+  const auto &s = fluid_->MovingLinkMomenta();
+  PetscCheck(s.size() == transfer_.Size(), PETSC_COMM_SELF, PETSC_ERR_PLIB,
+             "the fluid returned %zu link momenta for %zu links", s.size(), transfer_.Size());
   // The reference pressure p0 = rho0 c_s^2 pushes on every link with 2 w_b rho0 c_b (the resting
   // populations' share of F_b). It is removed: on a closed staircase it cancels exactly (along each
   // direction there are as many fluid->solid as solid->fluid steps), and where a body meets a wall
   // (a clamped fibre's foot) the wall carries it, not the body.
-  // One pass: each link's force is spread (as SpreadLinkForces does) and summed in link order.
   const double rho0 = fluid_->Params().rho0;
-  double p0[kQ][3];
-  for (int b = 0; b < kQ; ++b)
-    for (int a = 0; a < 3; ++a) p0[b][a] = 2.0 * lbm::kW[b] * rho0 * kVelocity[b][a];
-  Vec3 *vf = vertex_force_.data();
-  for (size_t l = 0; l < f.size(); ++l) {
-    const CutLink &L = links[l];
-    const double F[3] = {f[l][0] - p0[L.dir][0], f[l][1] - p0[L.dir][1], f[l][2] - p0[L.dir][2]};
-    const auto &tri = local_.tri[L.tri];
-    for (int j = 0; j < 3; ++j)
-      for (int a = 0; a < 3; ++a) vf[tri[j]][a] += L.w[j] * F[a];
-    for (int a = 0; a < 3; ++a) total_[a] += F[a];
-  }
+  double p0[kQ];
+  for (int b = 0; b < kQ; ++b) p0[b] = 2.0 * lbm::kW[b] * rho0;
+  transfer_.SpreadMomenta(local_, s, p0, &vertex_force_, &total_);
   ++collected_steps_;
   PetscFunctionReturn(0);
 }
@@ -225,6 +214,10 @@ PetscErrorCode LatticeCoupling::Move(const SourceSurface &mine) {
   }
   PetscCall(lattice_.Update(local_, any_new ? 0.5 : counters_.max_motion));
   links_stale_ = links_stale_ || lattice_.LinkListChanged();
+  if (lattice_.LinkListChanged())
+    transfer_.Assign(lattice_.Links());
+  else
+    transfer_.Update(lattice_.Links(), lattice_.ReEvaluated());
   t0 = MPI_Wtime();
   // 3. Covered nodes give their momentum to the solid; uncovered ones start at f^eq(rho_bar, u_s) and
   // take rho_bar u_s from it (REFERENCES §1).

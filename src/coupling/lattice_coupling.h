@@ -15,6 +15,7 @@
 #include "core/options.h"
 #include "coupling/surface_exchange.h"
 #include "coupling/surface_lattice.h"
+#include "coupling/transfer.h"
 #include "lbm/lattice.h"
 
 namespace lbfe::coupling {
@@ -100,9 +101,10 @@ class LatticeCoupling {
   SurfaceExchange exchange_;
   TriangleSurface local_;
   std::vector<Vec3> vertex_force_;  // accumulated impulse per local vertex
-  // Per-step buffers, kept so that a step allocates nothing: link velocities, the links as the fluid
-  // takes them.
-  std::vector<Vec3> link_velocity_;
+  LinkTransfer transfer_;  // the links' compact copies for the per-step transfer
+  // Per-step buffers, kept so that a step allocates nothing: c_b.u_b per link, the links as the
+  // fluid takes them.
+  std::vector<double> wall_speed_;
   std::vector<lbm::CutLink> fluid_links_;
   // Link list changes since the fluid took the whole list: SurfaceLattice::LinkListChanged of every
   // lattice update since.

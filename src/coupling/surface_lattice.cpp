@@ -719,7 +719,7 @@ PetscErrorCode SurfaceLattice::AppendLinksFrom(PetscInt r, LinkSet *out) const {
                "node (%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT
                ") next to owned fluid could not be classified: increase the SurfaceLattice halo",
                g[0], g[1], g[2]);
-    out->links.push_back({g, i, PETSC_MAX_REAL, -1, {0, 0, 0}, {0, 0, 0}, b});
+    out->links.push_back({g, i, PETSC_MAX_REAL, -1, {0, 0, 0}, b});
     out->origin.push_back(o);
     out->source.push_back(r);
     out->winner.push_back(-1);
@@ -819,8 +819,6 @@ PetscErrorCode SurfaceLattice::EvaluateLinks() {
       best->q = t;
       best->tri = pl.tri;
       best->w = wt;
-      const Vec3 x = Combine(pl.p, wt);
-      for (int a = 0; a < 3; ++a) best->point[a] = x[a] - pl.shift[a];
       return true;
     };
     if (known) {
@@ -857,6 +855,7 @@ PetscErrorCode SurfaceLattice::EvaluateLinks() {
   constexpr double kClearanceFloor = 1e-7;
   const bool keep = link_tolerance_ > 0;
   if (keep) DriftFromReference();
+  evaluated_.clear();
   for (size_t l = 0; l < set_.links.size(); ++l) {
     CutLink &best = set_.links[l];
     // Every other candidate was at least set_.margin from the link when it was last searched, and no
@@ -865,19 +864,15 @@ PetscErrorCode SurfaceLattice::EvaluateLinks() {
     const PetscInt t = set_.winner[l];
     const bool on_winner = t >= 0 && motion_total_ - set_.motion[l] < set_.margin[l];
     // No vertex of the crossed triangle has moved more than the tolerance since the crossing was
-    // computed (drift from the reference now plus drift then): q, weights and triangle are kept, the
-    // point follows the vertices. A link that would pass the tolerance before its triangle does has
-    // the triangle re-referenced at the next Update, so it is not re-tested every time. (Only what
-    // this decision needs is read before it: most links stop here.)
+    // computed (drift from the reference now plus drift then): q, weights and triangle are kept (the
+    // crossing point, sum w_k x_k, follows the vertices). A link that would pass the tolerance before
+    // its triangle does has the triangle re-referenced at the next Update, so it is not re-tested
+    // every time. (Only what this decision needs is read before it: most links stop here.)
     if (on_winner && keep && !tri_fresh_[t]) {
-      if (tri_drift_[t] + set_.drift[l] <= link_tolerance_) {
-        const Placed &pl = placed_[t];
-        const Vec3 x = Combine(pl.p, best.w);
-        for (int a = 0; a < 3; ++a) best.point[a] = x[a] - pl.shift[a];
-        continue;
-      }
+      if (tri_drift_[t] + set_.drift[l] <= link_tolerance_) continue;
       tri_reset_[t] = 1;
     }
+    evaluated_.push_back(static_cast<PetscInt>(l));
     const int i = best.dir;
     const Vec3 &o = set_.origin[l];
     Vec3 llo = o, lhi = o;

@@ -32,7 +32,7 @@
 // cross are from the link; while the surface has moved less than that since, only the crossed
 // triangle is tested again, and while that triangle's vertices have moved less than the link
 // tolerance since the crossing was computed, not even that (the crossing is kept; see
-// SetLinkTolerance for the error this admits). With tolerance 0 every link is re-intersected every
+// SetLinkTolerance for the error this admits; ReEvaluated lists the links that were not kept). With tolerance 0 every link is re-intersected every
 // Update and the result is that of a fresh Build, bit for bit. Which links exist never depends on the
 // tolerance. The lattice does not use q yet (moving links are half-way bounce-back), but it costs
 // nothing beyond the weights and stays available to output and diagnostics.
@@ -69,14 +69,14 @@ struct LatticeBox {
   Index3 lo{0, 0, 0}, hi{0, 0, 0};  // owned nodes [lo, hi), global indices
 };
 
-// A link from fluid node `node` along c_dir into the solid.
+// A link from fluid node `node` along c_dir into the solid. Its crossing point, in the coordinates of
+// the triangle's vertices (the torque arm), is sum_k w_k x_k (LinkPoint in transfer.h).
 struct CutLink {
   Index3 node;   // fluid node, global index in [0, n)
   int dir;       // D3Q19 direction pointing into the solid
   double q;      // crossing at node + q c_dir, q in (0, 1]
   PetscInt tri;  // triangle crossed (index into the TriangleSurface)
   Vec3 w;        // barycentric weights of the crossing on the triangle's vertices (sum 1)
-  Vec3 point;    // crossing point, in the coordinates of the triangle's vertices (torque arm)
   PetscInt body;
 };
 
@@ -104,9 +104,9 @@ class SurfaceLattice {
   PetscErrorCode Update(const TriangleSurface &s, double motion = 0.5);
   // Re-evaluation tolerance (lattice spacings, >= 0) for the crossings of the cut links. A link's q,
   // weights and crossed triangle are kept from the last exact evaluation while no vertex of that
-  // triangle has moved more than `tolerance` (Euclidean) since; its crossing point is recomputed
-  // from the kept weights at the current vertices (so u_b, force spreading and the torque arm use one
-  // point, and the transfer still conserves force and torque exactly). Error bound: the kept point
+  // triangle has moved more than `tolerance` (Euclidean) since; its crossing point is the kept
+  // weights at the current vertices (so u_b, force spreading and the torque arm use one point, and
+  // the transfer still conserves force and torque exactly). Error bound: the kept point
   // X = sum w_k p_k lies in the current triangle's plane within `tolerance` of the link, so it is at
   // most tol (1 + 1/|cos a|) from the exact crossing (a: angle between link and triangle normal) and
   // each weight is off by at most that over the triangle's altitude h_k at vertex k,
@@ -118,6 +118,10 @@ class SurfaceLattice {
   static constexpr double kDefaultLinkTolerance = 1e-3;
 
   const std::vector<CutLink> &Links() const { return set_.links; }
+  // The links whose q, triangle or weights the last Build or Update computed (ascending indices into
+  // Links()); every other link has the values it had before. When LinkListChanged(), indices refer to
+  // the new list and a caller keeping per-link copies takes them all again.
+  const std::vector<PetscInt> &ReEvaluated() const { return evaluated_; }
   const std::vector<FlippedNode> &Covered() const { return covered_; }
   const std::vector<FlippedNode> &Uncovered() const { return uncovered_; }
   // Body id at a global node index inside the region (wrapped or not), -1 for fluid.
@@ -250,6 +254,7 @@ class SurfaceLattice {
   std::vector<double> tri_drift_;
   std::vector<uint8_t> tri_reset_, tri_fresh_;
   bool link_list_changed_ = true;
+  std::vector<PetscInt> evaluated_;  // ReEvaluated()
   std::vector<FlippedNode> covered_, uncovered_;
   PetscInt reclassified_ = 0, layout_builds_ = 0, link_collections_ = 0, partial_collections_ = 0, full_searches_ = 0,
            exact_evaluations_ = 0;

@@ -34,13 +34,65 @@ void SpreadNodeImpulses(const TriangleSurface &s, const std::vector<FlippedNode>
   for (size_t l = 0; l < nodes.size(); ++l) Spread(s, nodes[l].tri, nodes[l].w, impulse[l], vertex_force);
 }
 
-ForceTorque LinkTotals(const std::vector<CutLink> &links, const std::vector<Vec3> &force) {
+ForceTorque LinkTotals(const TriangleSurface &s, const std::vector<CutLink> &links, const std::vector<Vec3> &force) {
   ForceTorque t;
   for (size_t l = 0; l < links.size(); ++l) {
     Add(&t.force, force[l]);
-    Add(&t.torque, Cross(links[l].point, force[l]));
+    Add(&t.torque, Cross(LinkPoint(s, links[l]), force[l]));
   }
   return t;
+}
+
+void LinkTransfer::Assign(const std::vector<CutLink> &links) {
+  tri_.resize(links.size());
+  dir_.resize(links.size());
+  w_.resize(links.size());
+  for (size_t l = 0; l < links.size(); ++l) {
+    tri_[l] = static_cast<int32_t>(links[l].tri);
+    dir_[l] = static_cast<uint8_t>(links[l].dir);
+    w_[l] = links[l].w;
+  }
+}
+
+void LinkTransfer::Update(const std::vector<CutLink> &links, const std::vector<PetscInt> &changed) {
+  for (PetscInt l : changed) {
+    tri_[l] = static_cast<int32_t>(links[l].tri);
+    dir_[l] = static_cast<uint8_t>(links[l].dir);
+    w_[l] = links[l].w;
+  }
+}
+
+void LinkTransfer::WallSpeeds(const TriangleSurface &s, std::vector<double> *c_dot_u) const {
+  c_dot_u->resize(dir_.size());
+  const auto *tri = s.tri.data();
+  const Vec3 *v = s.v.data();
+  double *out = c_dot_u->data();
+  for (size_t l = 0; l < dir_.size(); ++l) {
+    const auto &t = tri[tri_[l]];
+    const Vec3 &w = w_[l];
+    double u[3];
+    for (int k = 0; k < 3; ++k) u[k] = w[0] * v[t[0]][k] + w[1] * v[t[1]][k] + w[2] * v[t[2]][k];
+    const int *c = kVelocity[dir_[l]];
+    out[l] = c[0] * u[0] + c[1] * u[1] + c[2] * u[2];
+  }
+}
+
+void LinkTransfer::SpreadMomenta(const TriangleSurface &s, const std::vector<double> &momentum,
+                                 const double offset[kQ], std::vector<Vec3> *vertex_force, Vec3 *total) const {
+  const auto *tri = s.tri.data();
+  Vec3 *vf = vertex_force->data();
+  double sum[3] = {0, 0, 0};
+  for (size_t l = 0; l < dir_.size(); ++l) {
+    const int b = dir_[l];
+    const double m = momentum[l] - offset[b];
+    const double F[3] = {m * kVelocity[b][0], m * kVelocity[b][1], m * kVelocity[b][2]};
+    const auto &t = tri[tri_[l]];
+    const Vec3 &w = w_[l];
+    for (int j = 0; j < 3; ++j)
+      for (int a = 0; a < 3; ++a) vf[t[j]][a] += w[j] * F[a];
+    for (int a = 0; a < 3; ++a) sum[a] += F[a];
+  }
+  for (int a = 0; a < 3; ++a) (*total)[a] += sum[a];
 }
 
 ForceTorque VertexTotals(const TriangleSurface &s, const std::vector<Vec3> &vertex_force) {

@@ -5,6 +5,8 @@
 // applied at their crossing points.
 #pragma once
 
+#include <cstdint>
+
 #include "coupling/surface_lattice.h"
 
 namespace lbfe::coupling {
@@ -16,6 +18,13 @@ inline Vec3 SurfaceVelocity(const TriangleSurface &s, PetscInt tri, const Vec3 &
   for (int j = 0; j < 3; ++j)
     for (int k = 0; k < 3; ++k) u[k] += w[j] * s.v[s.tri[tri][j]][k];
   return u;
+}
+// The crossing point of a link, sum_j xi_j x_j, in the coordinates of its triangle's vertices.
+inline Vec3 LinkPoint(const TriangleSurface &s, const CutLink &link) {
+  Vec3 x{0, 0, 0};
+  for (int j = 0; j < 3; ++j)
+    for (int k = 0; k < 3; ++k) x[k] += link.w[j] * s.x[s.tri[link.tri][j]][k];
+  return x;
 }
 // u_b at every link, in the order of `links`.
 void LinkVelocities(const TriangleSurface &s, const std::vector<CutLink> &links, std::vector<Vec3> *ub);
@@ -33,9 +42,33 @@ struct ForceTorque {
   Vec3 torque{0, 0, 0};  // about the origin of the lattice coordinates
 };
 // Totals of link forces applied at their crossing points.
-ForceTorque LinkTotals(const std::vector<CutLink> &links, const std::vector<Vec3> &force);
+ForceTorque LinkTotals(const TriangleSurface &s, const std::vector<CutLink> &links, const std::vector<Vec3> &force);
 // Totals of vertex forces applied at the vertices.
 ForceTorque VertexTotals(const TriangleSurface &s, const std::vector<Vec3> &vertex_force);
+
+// The per-step transfer of a fixed set of cut links, from compact copies of what it reads of each
+// link (triangle, direction, weights: 29 bytes instead of a CutLink's 80), taken again only for the
+// links whose crossing changed. The fluid's moving bounce-back needs only c_b.u_b of each link and
+// gives back a scalar s_b per link (force s_b c_b), so both directions are one number per link.
+class LinkTransfer {
+ public:
+  // Copies of every link (after the link list changed).
+  void Assign(const std::vector<CutLink> &links);
+  // Copies of the links `changed` only (indices into the same list as the last Assign).
+  void Update(const std::vector<CutLink> &links, const std::vector<PetscInt> &changed);
+  size_t Size() const { return dir_.size(); }
+  // c_b . u_b per link, u_b = sum_j xi_j v_j (SurfaceVelocity) on the surface `s` the links index.
+  void WallSpeeds(const TriangleSurface &s, std::vector<double> *c_dot_u) const;
+  // Each link's force (s_b - offset[b]) c_b, spread as SpreadLinkForces does, added to vertex_force
+  // (sized to the surface's vertices) and to *total.
+  void SpreadMomenta(const TriangleSurface &s, const std::vector<double> &momentum, const double offset[kQ],
+                     std::vector<Vec3> *vertex_force, Vec3 *total) const;
+
+ private:
+  std::vector<int32_t> tri_;
+  std::vector<uint8_t> dir_;
+  std::vector<Vec3> w_;
+};
 
 // Largest vertex displacement between two positions of the same vertices (collective max). Errors
 // with the vertex and the fix when it exceeds `limit` lattice spacings: the cover/uncover

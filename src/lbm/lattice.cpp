@@ -29,6 +29,13 @@ PetscErrorCode ReadFluidOptions(OptionsBlock &opts, FluidParams *p) {
   p->boundary = boundary == 0 ? StaticBoundary::HalfWay : StaticBoundary::Interpolated;
   PetscCall(opts.Int("-lbm_check_interval", "stability check (NaN, density, |u| > 0.3) every N steps (0: never)",
                      &p->check_interval, 0));
+  const char *names[3] = {"-lbm_processors_x", "-lbm_processors_y", "-lbm_processors_z"};
+  for (int a = 0; a < 3; ++a)
+    PetscCall(opts.Int(names[a], "MPI ranks along this axis in the lattice's block decomposition (-1: PETSc decides)",
+                       &p->processors[a], -1));
+  for (int a = 0; a < 3; ++a)
+    PetscCheck(p->processors[a] != 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
+               "%s 0: give at least 1 rank along the axis, or -1 to let PETSc decide", names[a]);
   PetscFunctionReturn(0);
 }
 
@@ -59,8 +66,29 @@ PetscErrorCode LatticeFluid::Setup(MPI_Comm comm, const PetscInt n[3], const boo
   const DMBoundaryType bt[3] = {periodic[0] ? DM_BOUNDARY_PERIODIC : DM_BOUNDARY_NONE,
                                 periodic[1] ? DM_BOUNDARY_PERIODIC : DM_BOUNDARY_NONE,
                                 periodic[2] ? DM_BOUNDARY_PERIODIC : DM_BOUNDARY_NONE};
-  const PetscInt pm = procs ? procs[0] : PETSC_DECIDE, pn = procs ? procs[1] : PETSC_DECIDE,
-                 pp = procs ? procs[2] : PETSC_DECIDE;
+  const PetscInt pm = procs ? procs[0] : params.processors[0], pn = procs ? procs[1] : params.processors[1],
+                 pp = procs ? procs[2] : params.processors[2];
+  {
+    // DMDA's own messages for a grid that cannot work do not say which option to change.
+    PetscMPIInt size;
+    PetscCallMPI(MPI_Comm_size(comm, &size));
+    const PetscInt grid[3] = {pm, pn, pp};
+    PetscInt product = 1, given = 0;
+    for (int a = 0; a < 3; ++a) {
+      if (grid[a] == PETSC_DECIDE) continue;
+      PetscCheck(grid[a] >= 1 && grid[a] <= n[a], comm, PETSC_ERR_ARG_OUTOFRANGE,
+                 "%" PetscInt_FMT " ranks along axis %d of a lattice of %" PetscInt_FMT
+                 " nodes there: give 1 to %" PetscInt_FMT " (-lbm_processors_%c), or -1 to let PETSc decide",
+                 grid[a], a, n[a], n[a], "xyz"[a]);
+      product *= grid[a];
+      ++given;
+    }
+    PetscCheck(size % product == 0 && (given < 3 || product == size), comm, PETSC_ERR_ARG_INCOMP,
+               "Lattice process grid %" PetscInt_FMT " x %" PetscInt_FMT " x %" PetscInt_FMT
+               " (-1: free) does not fit %d MPI ranks: the ranks along the given axes must %s the rank count "
+               "(-lbm_processors_x/y/z)",
+               pm, pn, pp, size, given < 3 ? "divide" : "multiply to");
+  }
   // Stencil width 0: the DMDA gives decomposition, ownership and output vectors; the lattice keeps
   // its own one-node halo and exchanges only the populations crossing each face.
   PetscCall(DMDACreate3d(comm, bt[0], bt[1], bt[2], DMDA_STENCIL_BOX, n[0], n[1], n[2], pm, pn, pp, 1, 0, nullptr,
@@ -361,8 +389,7 @@ void LatticeFluid::BounceBack() {
     const auto &L = moving_[m];
     const double fb = Post(L.dir, L.src);
     Incoming(Opposite(L.dir), L.src) = fb - L.correction;
-    const double s = 2 * fb - L.correction;
-    moving_force_[m] = {s * kC[L.dir][0], s * kC[L.dir][1], s * kC[L.dir][2]};
+    moving_momentum_[m] = 2 * fb - L.correction;
   }
 }
 
@@ -563,23 +590,32 @@ PetscErrorCode LatticeFluid::SetMovingLinks(const std::vector<CutLink> &links) {
     PetscCheck(L.dir >= 1 && L.dir < kQ, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
                "Moving link direction %d: need 1..18 (D3Q19 index, d3q19.h)", L.dir);
     const std::int64_t src = Local(L.node[0], L.node[1], L.node[2]);
-    moving_.push_back({src, L.dir, WallCorrection(L.dir, L.u_wall.data())});
+    const auto &c = kC[L.dir];
+    moving_.push_back({src, L.dir, WallCorrection(L.dir, c[0] * L.u_wall[0] + c[1] * L.u_wall[1] + c[2] * L.u_wall[2])});
   }
-  moving_force_.assign(moving_.size(), {0.0, 0.0, 0.0});
+  moving_momentum_.assign(moving_.size(), 0.0);
   hook_used_ = true;
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode LatticeFluid::SetMovingLinkVelocities(const std::vector<std::array<double, 3>> &u_wall) {
+PetscErrorCode LatticeFluid::SetMovingLinkWallSpeeds(const std::vector<double> &c_dot_u) {
   PetscFunctionBeginUser;
-  PetscCheck(u_wall.size() == moving_.size(), PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ,
-             "SetMovingLinkVelocities: %zu velocities for the %zu links of the last SetMovingLinks; call "
+  PetscCheck(c_dot_u.size() == moving_.size(), PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ,
+             "SetMovingLinkWallSpeeds: %zu wall speeds for the %zu links of the last SetMovingLinks; call "
              "SetMovingLinks when the links change",
-             u_wall.size(), moving_.size());
-  for (std::size_t m = 0; m < moving_.size(); ++m) {
-    moving_[m].correction = WallCorrection(moving_[m].dir, u_wall[m].data());
-  }
+             c_dot_u.size(), moving_.size());
+  for (std::size_t m = 0; m < moving_.size(); ++m) moving_[m].correction = WallCorrection(moving_[m].dir, c_dot_u[m]);
   PetscFunctionReturn(0);
+}
+
+std::vector<std::array<double, 3>> LatticeFluid::MovingLinkForces() const {
+  std::vector<std::array<double, 3>> f(moving_.size());
+  for (std::size_t m = 0; m < moving_.size(); ++m) {
+    const auto &c = kC[moving_[m].dir];
+    const double s = moving_momentum_[m];
+    f[m] = {s * c[0], s * c[1], s * c[2]};
+  }
+  return f;
 }
 
 PetscErrorCode LatticeFluid::CoverNode(const std::array<PetscInt, 3> &ijk, double momentum[3]) {

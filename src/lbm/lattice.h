@@ -47,11 +47,15 @@ struct FluidParams {
   int pressure_axis = -1;           // periodic axis with a density jump, −1: none
   double pressure_drop = 0.0;       // ρ_in − ρ_out across that axis (p = ρ c_s²)
   PetscInt check_interval = 100;    // stability check every N steps (0: only when asked)
+  // Ranks along each axis in the block decomposition; PETSC_DECIDE (-1): PETSc chooses. Used by
+  // Setup when it is given no process grid.
+  std::array<PetscInt, 3> processors{PETSC_DECIDE, PETSC_DECIDE, PETSC_DECIDE};
 
   double Viscosity() const { return (tau - 0.5) / 3.0; }
 };
 
-// Reads -lbm_collision, -lbm_tau, -lbm_trt_magic, -lbm_boundary, -lbm_check_interval into *p.
+// Reads -lbm_collision, -lbm_tau, -lbm_trt_magic, -lbm_boundary, -lbm_check_interval and
+// -lbm_processors_x/y/z into *p.
 PetscErrorCode ReadFluidOptions(OptionsBlock &opts, FluidParams *p);
 
 // Node types (the node_type output field).
@@ -64,7 +68,9 @@ class LatticeFluid {
   LatticeFluid(const LatticeFluid &) = delete;
   LatticeFluid &operator=(const LatticeFluid &) = delete;
 
-  // n nodes per axis; periodic or walled per axis; procs: process grid (PETSC_DECIDE entries or null).
+  // n nodes per axis; periodic or walled per axis; procs: process grid (PETSC_DECIDE entries, or null
+  // for params.processors). A grid that does not fit the communicator or the lattice is an error
+  // naming the fix.
   PetscErrorCode Setup(MPI_Comm comm, const PetscInt n[3], const bool periodic[3], const FluidParams &params,
                        const PetscInt procs[3] = nullptr);
   // Static solids: body id (>= 0) of the node at global (i, j, k), or −1 for fluid. Rebuilds the
@@ -113,9 +119,14 @@ class LatticeFluid {
   PetscErrorCode SetMovingLinks(const std::vector<CutLink> &links);
   // Rank-local: new wall velocities for the links of the last SetMovingLinks call (same order and
   // count), without rebuilding the list — for a step whose cut links are those of the step before.
-  PetscErrorCode SetMovingLinkVelocities(const std::vector<std::array<double, 3>> &u_wall);
-  // Force on the solid from each moving link during the last Step(), in SetMovingLinks order.
-  const std::vector<std::array<double, 3>> &MovingLinkForces() const { return moving_force_; }
+  // Only the component along the link enters the bounce-back, so each link takes the scalar
+  // c_b·u_b (lattice units).
+  PetscErrorCode SetMovingLinkWallSpeeds(const std::vector<double> &c_dot_u);
+  // Momentum each moving link gave the solid during the last Step(), in SetMovingLinks order: the
+  // force is F_b = s_b c_b, s_b = 2 f_b* − 2 w_b ρ₀ (c_b·u_b)/c_s² (one scalar per link).
+  const std::vector<double> &MovingLinkMomenta() const { return moving_momentum_; }
+  // The same as force vectors s_b c_b (assembled on each call).
+  std::vector<std::array<double, 3>> MovingLinkForces() const;
   // Rank-local, O(1): the node's static links are dropped in one pass before the next use of the
   // link list, so covering N nodes costs O(N + links), not O(N × links).
   PetscErrorCode CoverNode(const std::array<PetscInt, 3> &ijk, double momentum[3]);
@@ -164,10 +175,8 @@ class LatticeFluid {
     return (i - start_[0] + 1) + sx_ * ((j - start_[1] + 1) + sy_ * (std::int64_t)(k - start_[2] + 1));
   }
   std::int64_t Offset(int q) const { return kC[q][0] + sx_ * (kC[q][1] + sy_ * (std::int64_t)kC[q][2]); }
-  // 2 w_q ρ₀ (c_q·u)/c_s², the moving-wall term of link direction q.
-  double WallCorrection(int q, const double u[3]) const {
-    return 2.0 * kW[q] * params_.rho0 * (kC[q][0] * u[0] + kC[q][1] * u[1] + kC[q][2] * u[2]) / kCs2;
-  }
+  // 2 w_q ρ₀ (c_q·u)/c_s², the moving-wall term of link direction q, from c_q·u.
+  double WallCorrection(int q, double c_dot_u) const { return 2.0 * kW[q] * params_.rho0 * c_dot_u / kCs2; }
   PetscErrorCode BuildNeighbours();
   void BuildRuns();
   void AddStaticLinks(std::int64_t src);
@@ -206,7 +215,7 @@ class LatticeFluid {
   std::vector<FluidRun> runs_;
   std::vector<StaticLink> links_;
   std::vector<MovingLink> moving_;
-  std::vector<std::array<double, 3>> moving_force_;
+  std::vector<double> moving_momentum_;
   int nbodies_ = 0;
   std::vector<double> body_ft_;             // per body: F (3) and Σ r × F about the origin (3)
   std::vector<double> sendbuf_, recvbuf_;

@@ -9,6 +9,7 @@
 
 #include "coupling/surface_lattice.h"
 #include "coupling/synthetic_surfaces.h"
+#include "coupling/transfer.h"
 
 namespace {
 
@@ -141,7 +142,7 @@ int MismatchedLinks(const std::vector<CutLink> &a, const std::vector<CutLink> &b
   int mismatched = 0;
   for (size_t l = 0; l < a.size(); ++l)
     mismatched += a[l].node != b[l].node || a[l].dir != b[l].dir || a[l].q != b[l].q || a[l].tri != b[l].tri ||
-                  a[l].w != b[l].w || a[l].point != b[l].point || a[l].body != b[l].body;
+                  a[l].w != b[l].w || a[l].body != b[l].body;
   return mismatched;
 }
 
@@ -244,8 +245,9 @@ void CheckAgainstReferences(const TriangleSurface &s, const LatticeBox &box, con
     EXPECT_NEAR(l.w[0] + l.w[1] + l.w[2], 1.0, 1e-13);
     EXPECT_NEAR(l.q, BruteForceQ(s, box, l), 1e-12);
     // The crossing point lies on the link (modulo the period).
+    const Vec3 x = LinkPoint(s, l);
     for (int a = 0; a < 3; ++a) {
-      double d = l.node[a] + 0.5 + l.q * kVelocity[l.dir][a] - l.point[a];
+      double d = l.node[a] + 0.5 + l.q * kVelocity[l.dir][a] - x[a];
       if (box.periodic[a]) d -= box.n[a] * std::round(d / box.n[a]);
       EXPECT_NEAR(d, 0.0, 1e-9);
     }
@@ -562,8 +564,6 @@ TEST(CouplingSurfaceLattice, KeptCrossingsStayWithinTheToleranceBound) {
           const double h = nn / std::sqrt(dot(sub(pj, pi), sub(pj, pi)));
           worst = std::max(worst, (std::fabs(a[l].w[k] - we) - eps) / (tol * (1 + 1 / cosa) / h));
         }
-        for (int c = 0; c < 3; ++c)
-          EXPECT_NEAR(a[l].point[c], a[l].w[0] * p0[c] + a[l].w[1] * p1[c] + a[l].w[2] * p2[c], 1e-12);
       }
       link_steps += a.size();
     }

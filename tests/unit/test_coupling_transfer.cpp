@@ -48,7 +48,7 @@ TEST(CouplingTransfer, LinkVelocityReproducesRigidBodyMotion) {
   ASSERT_GT(ub.size(), 1000u);
   double worst = 0;
   for (size_t l = 0; l < ub.size(); ++l) {
-    const Vec3 e = rigid(sl.Links()[l].point);
+    const Vec3 e = rigid(LinkPoint(s, sl.Links()[l]));
     worst = std::max(worst, Norm({ub[l][0] - e[0], ub[l][1] - e[1], ub[l][2] - e[2]}));
   }
   EXPECT_LT(worst, 1e-15);
@@ -68,17 +68,79 @@ TEST(CouplingTransfer, SpreadingConservesForceAndTorqueAcrossPeriodicImages) {
   for (auto &x : f) x = {u(gen), u(gen), u(gen)};
   std::vector<Vec3> vf(s.x.size(), Vec3{0, 0, 0});
   SpreadLinkForces(s, sl.Links(), f, &vf);
-  const ForceTorque a = LinkTotals(sl.Links(), f), b = VertexTotals(s, vf);
+  const ForceTorque a = LinkTotals(s, sl.Links(), f), b = VertexTotals(s, vf);
   double fscale = 0, tscale = 0;
   for (size_t l = 0; l < f.size(); ++l) {
     fscale += Norm(f[l]);
-    tscale += Norm(Cross(sl.Links()[l].point, f[l]));
+    tscale += Norm(Cross(LinkPoint(s, sl.Links()[l]), f[l]));
   }
   for (int k = 0; k < 3; ++k) {
     EXPECT_LT(std::fabs(a.force[k] - b.force[k]), 1e-12 * fscale);
     EXPECT_LT(std::fabs(a.torque[k] - b.torque[k]), 1e-12 * tscale);
   }
   EXPECT_GT(Norm(a.torque), 1e-3 * tscale) << "random forces should leave a net torque to compare";
+}
+
+TEST(CouplingTransfer, CompactLinkTransferMatchesTheCutLinks) {
+  // LinkTransfer's wall speeds are c_b . u_b of LinkVelocities and its spread momenta are
+  // SpreadLinkForces of (s_b - offset_b) c_b; after the surface moves, updating only the links the
+  // lattice re-evaluated gives what a full copy gives.
+  TriangleSurface s;
+  AppendIcosphere({10.3, 9.6, 10.2}, 6.2, 3, 0, &s);
+  std::mt19937 gen(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (auto &v : s.v) v = {0.01 * u(gen), 0.01 * u(gen), 0.01 * u(gen)};
+  SurfaceLattice sl;
+  ASSERT_EQ(sl.Setup(Periodic(21)), 0);
+  ASSERT_EQ(sl.SetLinkTolerance(2e-3), 0);
+  ASSERT_EQ(sl.Build(s), 0);
+  LinkTransfer kept;
+  kept.Assign(sl.Links());
+  double offset[kQ];
+  for (int b = 0; b < kQ; ++b) offset[b] = 0.01 * b;
+  size_t partial_updates = 0, reevaluated = 0;
+  for (int step = 0; step <= 8; ++step) {
+    if (step > 0) {  // a slow stretch: some links re-evaluated, most kept
+      for (auto &x : s.x) x[0] = 10.3 + (x[0] - 10.3) * (1 + 1.5e-4);
+      ASSERT_EQ(sl.Update(s, 1e-3), 0);
+      if (sl.LinkListChanged()) {
+        kept.Assign(sl.Links());
+      } else {
+        kept.Update(sl.Links(), sl.ReEvaluated());
+        ++partial_updates;
+        reevaluated += sl.ReEvaluated().size();
+      }
+    }
+    const auto &links = sl.Links();
+    LinkTransfer fresh;
+    fresh.Assign(links);
+    ASSERT_EQ(kept.Size(), links.size());
+    std::vector<Vec3> ub;
+    LinkVelocities(s, links, &ub);
+    std::vector<double> cu, cu_fresh;
+    kept.WallSpeeds(s, &cu);
+    fresh.WallSpeeds(s, &cu_fresh);
+    ASSERT_EQ(cu.size(), links.size());
+    std::vector<double> m(links.size());
+    std::vector<Vec3> f(links.size());
+    for (size_t l = 0; l < links.size(); ++l) {
+      const int *c = kVelocity[links[l].dir];
+      EXPECT_NEAR(cu[l], c[0] * ub[l][0] + c[1] * ub[l][1] + c[2] * ub[l][2], 1e-17);
+      EXPECT_EQ(cu[l], cu_fresh[l]) << "step " << step << " link " << l;
+      m[l] = u(gen);
+      for (int a = 0; a < 3; ++a) f[l][a] = (m[l] - offset[links[l].dir]) * c[a];
+    }
+    std::vector<Vec3> vf(s.x.size(), Vec3{0, 0, 0}), ref(s.x.size(), Vec3{0, 0, 0});
+    Vec3 total{0, 0, 0};
+    kept.SpreadMomenta(s, m, offset, &vf, &total);
+    SpreadLinkForces(s, links, f, &ref);
+    const ForceTorque t = LinkTotals(s, links, f);
+    for (size_t j = 0; j < vf.size(); ++j)
+      for (int a = 0; a < 3; ++a) EXPECT_NEAR(vf[j][a], ref[j][a], 1e-13);
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(total[a], t.force[a], 1e-11);
+  }
+  EXPECT_GT(partial_updates, 0u);
+  EXPECT_GT(reevaluated, 0u) << "the stretch should re-evaluate some crossings";
 }
 
 TEST(CouplingTransfer, CoverUncoverMomentumBalancesForATranslatingSphere) {

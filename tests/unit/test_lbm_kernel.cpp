@@ -176,8 +176,9 @@ TEST(LbmMovingLinks, CouetteProfileAndWallShear) {
   }
 }
 
-// New wall velocities through SetMovingLinkVelocities act exactly as a rebuilt list with them, and a
-// velocity list of the wrong length is refused.
+// New wall speeds c_b·u_b through SetMovingLinkWallSpeeds act exactly as a rebuilt list with the
+// velocities, the momenta are the forces' components along c_b, and a list of the wrong length is
+// refused.
 TEST(LbmMovingLinks, VelocityUpdateEqualsRebuiltLinks) {
   const PetscInt H = 8, n[3] = {4, H, 3};
   const bool per[3] = {true, false, true};
@@ -198,15 +199,20 @@ TEST(LbmMovingLinks, VelocityUpdateEqualsRebuiltLinks) {
   ASSERT_EQ(b.SetMovingLinks(links_at(0)), 0);
   for (int s = 0; s < 25; ++s) {  // odd count: both AA layouts
     const auto links = links_at(0.1 * s);
-    std::vector<std::array<double, 3>> u;
-    for (const auto &L : links) u.push_back(L.u_wall);
+    std::vector<double> cu;
+    for (const auto &L : links) {
+      const auto &c = kC[L.dir];
+      cu.push_back(c[0] * L.u_wall[0] + c[1] * L.u_wall[1] + c[2] * L.u_wall[2]);
+    }
     ASSERT_EQ(a.SetMovingLinks(links), 0);
-    ASSERT_EQ(b.SetMovingLinkVelocities(u), 0);
+    ASSERT_EQ(b.SetMovingLinkWallSpeeds(cu), 0);
     ASSERT_EQ(a.Step(), 0);
     ASSERT_EQ(b.Step(), 0);
-    ASSERT_EQ(a.MovingLinkForces().size(), b.MovingLinkForces().size());
+    const auto fa = a.MovingLinkForces();
+    ASSERT_EQ(fa.size(), links.size());
+    ASSERT_EQ(b.MovingLinkMomenta().size(), links.size());
     for (std::size_t m = 0; m < links.size(); ++m)
-      for (int d = 0; d < 3; ++d) ASSERT_EQ(a.MovingLinkForces()[m][d], b.MovingLinkForces()[m][d]);
+      for (int d = 0; d < 3; ++d) ASSERT_EQ(fa[m][d], b.MovingLinkMomenta()[m] * kC[links[m].dir][d]);
   }
   double fa[kQ], fb[kQ];
   a.Populations(1, H - 1, 1, fa);
@@ -216,7 +222,7 @@ TEST(LbmMovingLinks, VelocityUpdateEqualsRebuiltLinks) {
   a.Macroscopic(1, H - 1, 1, &rho, u);
   EXPECT_GT(std::fabs(u[0]) + std::fabs(u[2]), 1e-4) << "the walls must have moved the fluid";
   PetscPushErrorHandler(PetscReturnErrorHandler, nullptr);
-  EXPECT_NE(b.SetMovingLinkVelocities(std::vector<std::array<double, 3>>(3)), 0);
+  EXPECT_NE(b.SetMovingLinkWallSpeeds(std::vector<double>(3)), 0);
   PetscPopErrorHandler();
 }
 
