@@ -45,6 +45,10 @@ class FibreInFlowScene : public Scene {
                         "coupling can excite, leaves the steady deflection unchanged",
                         &stiffness_damping_, 0.0));
     PetscCall(opts.Int("-steps", "LB steps (forces and deflection averaged over the last quarter)", &steps_, 4));
+    // The lattice is not split along the fibre: a split along z leaves the ranks above the fibre's
+    // tip with no surface while those below do all the coupling work (about 70/30 on 2 ranks); a
+    // split across it shares the surface evenly. -lbm_processors_z overrides.
+    fluid_.processors[2] = 1;
     PetscCall(lbm::ReadFluidOptions(opts, &fluid_));
     PetscCall(coupling::ReadCouplingOptions(opts, &coupling_));
     PetscCall(coupling::ReadPartitioner(opts, &partitioner_));

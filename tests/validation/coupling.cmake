@@ -35,6 +35,9 @@ lbfe_add_validation(coupling_fibre_in_flow TIMEOUT 300 ARGS -scene fibre-in-flow
 lbfe_add_validation(coupling_fibre_in_flow_exact_links TIMEOUT 300
                     ARGS -scene fibre-in-flow -steps 2000 -coupling_link_tolerance 0
                     CHECKS tip_deflection~rel:0.01 tip_deflection=0.1341135:1.3e-6 drag=0.2646180:2.6e-6)
+# On 2 ranks (the lattice split across the fibre, the scene's default) the same steady state.
+lbfe_add_validation(coupling_fibre_in_flow_np2 NP 2 TIMEOUT 300 ARGS -scene fibre-in-flow -steps 2000
+                    CHECKS tip_deflection=0.1341135:1.3e-6 drag=0.2646180:2.6e-6 tip_deflection~rel:0.01)
 
 # Several LB steps per FE step (the FE step k times longer, link forces averaged over its k LB
 # steps) give the 1:1 steady state: tip deflection and drag within 1e-5 of the 1:1 run (measured

@@ -18,6 +18,10 @@ lbfe_add_validation(lbm.unstable_stops_clearly TIMEOUT 60
 # Simple cubic spheres, c = 0.125, d = 24: TRT with interpolated links within 2 % of Zick & Homsy;
 # BGK with half-way links at tau = 0.8, 1, 1.5 (d = 16, cheaper) shows the viscosity-dependent drag
 # (Rao & Schaefer): K grows as tau falls.
+# A process grid (-lbm_processors_x/y/z) that does not fit the ranks is refused with the option to fix.
+lbfe_add_validation(lbm.processor_grid_mismatch NP 2 TIMEOUT 60 ARGS -scene bench-lbm -n 16 -lbm_processors_x 3
+                    CHECKS "fail:does not fit 2 MPI ranks")
+
 lbfe_add_validation(lbm.sphere_array_trt TIMEOUT 300
   ARGS -scene sphere-array -solid_fraction 0.125 -diameter_lu 24 -lbm_collision trt -lbm_tau 1.5
        -lbm_boundary interpolated
