@@ -10,9 +10,28 @@ static const char help[] =
     "lbfe: lattice Boltzmann (D3Q19) fluid coupled to finite element (P1 tetrahedra) solids.\n"
     "Usage: lbfe -scene NAME [options]   |   lbfe -help   |   lbfe -scene NAME -help\n\n";
 
+namespace {
+// PETSc's default handler, on an error raised collectively (a communicator of several ranks), prints
+// on rank 0 and makes every other rank sleep 10 s and exit: rank 0 is then killed in the collective
+// write of summary.json that records the failure, and the run's directory says "running". Here
+// every rank returns the error up the stack (rank 0 prints it, the others stay quiet), so all reach
+// RunApplication's failure record together.
+PetscErrorCode ReturnOnEveryRank(MPI_Comm comm, int line, const char *fun, const char *file, PetscErrorCode n,
+                                 PetscErrorType p, const char *mess, void *ctx) {
+  PetscMPIInt rank = 0;
+  if (comm != PETSC_COMM_SELF && MPI_Comm_rank(comm, &rank) != MPI_SUCCESS) rank = 0;
+  if (rank == 0) return PetscTraceBackErrorHandler(comm, line, fun, file, n, p, mess, ctx);
+  return n;
+}
+}  // namespace
+
 int main(int argc, char **argv) {
   int status = 0;
   PetscCall(PetscInitialize(&argc, &argv, nullptr, help));
+  PetscBool abort_on_error = PETSC_FALSE, debugger = PETSC_FALSE;
+  PetscCall(PetscOptionsHasName(nullptr, nullptr, "-on_error_abort", &abort_on_error));
+  PetscCall(PetscOptionsHasName(nullptr, nullptr, "-on_error_attach_debugger", &debugger));
+  if (!abort_on_error && !debugger) PetscCall(PetscPushErrorHandler(ReturnOnEveryRank, nullptr));
   PetscErrorCode ierr = lbfe::RunApplication(PETSC_COMM_WORLD, &status);
   if (ierr) status = 1;
   PetscCall(PetscFinalize());
