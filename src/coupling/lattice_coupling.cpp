@@ -96,12 +96,15 @@ PetscErrorCode LatticeCoupling::SetLinks(bool relist) {
   // would need it here too.)
   links_stale_ = links_stale_ || relist;
   if (links_stale_) {
+    // In the transfer's order, so that the per-link numbers pass without reordering.
+    const auto &order = transfer_.Order();
     fluid_links_.resize(links.size());
-    for (size_t l = 0; l < links.size(); ++l) {
-      fluid_links_[l].node = links[l].node;
-      fluid_links_[l].dir = links[l].dir;
-      fluid_links_[l].q = links[l].q;
-      fluid_links_[l].u_wall = {0, 0, 0};  // set below, as on every step
+    for (size_t k = 0; k < links.size(); ++k) {
+      const CutLink &L = links[order[k]];
+      fluid_links_[k].node = L.node;
+      fluid_links_[k].dir = L.dir;
+      fluid_links_[k].q = L.q;
+      fluid_links_[k].u_wall = {0, 0, 0};  // set below, as on every step
     }
     PetscCall(fluid_->SetMovingLinks(fluid_links_));
     links_stale_ = false;

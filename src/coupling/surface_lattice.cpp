@@ -259,12 +259,10 @@ PetscErrorCode SurfaceLattice::Place(const TriangleSurface &s, bool whole_bodies
   PetscCheck(s.body.size() == nt, PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ, "TriangleSurface: %zu triangles but %zu body ids",
              nt, s.body.size());
   placed_.clear();
-  // Region of interest in coordinates: the region's nodes plus one spacing (a link's reach).
-  Vec3 rlo, rhi;
-  for (int a = 0; a < 3; ++a) {
-    rlo[a] = origin_[a] - 1.0;
-    rhi[a] = origin_[a] + dim_[a] + 1.0;
-  }
+  placed_tri_.clear();
+  placed_body_.clear();
+  place_first_.assign(nt, 0);
+  place_images_.resize(nt);
   auto bounds = [&](PetscInt t, Vec3 *lo, Vec3 *hi) {
     for (int a = 0; a < 3; ++a) {
       (*lo)[a] = PETSC_MAX_REAL;
@@ -282,16 +280,7 @@ PetscErrorCode SurfaceLattice::Place(const TriangleSurface &s, bool whole_bodies
   auto images = [&](const Vec3 &lo, const Vec3 &hi, std::vector<Vec3> *shifts) {
     shifts->clear();
     PetscInt mlo[3], mhi[3];
-    for (int a = 0; a < 3; ++a) {
-      if (box_.periodic[a]) {
-        const double L = static_cast<double>(box_.n[a]);
-        mlo[a] = static_cast<PetscInt>(std::ceil((rlo[a] - hi[a]) / L));
-        mhi[a] = static_cast<PetscInt>(std::floor((rhi[a] - lo[a]) / L));
-      } else {
-        mlo[a] = 0;
-        mhi[a] = (hi[a] >= rlo[a] && lo[a] <= rhi[a]) ? 0 : -1;
-      }
-    }
+    ImageRange(lo, hi, mlo, mhi);
     for (PetscInt mz = mlo[2]; mz <= mhi[2]; ++mz)
       for (PetscInt my = mlo[1]; my <= mhi[1]; ++my)
         for (PetscInt mx = mlo[0]; mx <= mhi[0]; ++mx)
@@ -341,24 +330,87 @@ PetscErrorCode SurfaceLattice::Place(const TriangleSurface &s, bool whole_bodies
     for (size_t t = 0; t < nt; ++t) {
       Vec3 lo, hi;
       bounds(t, &lo, &hi);
+      ImageRange(lo, hi, place_images_[t].data(), place_images_[t].data() + 3);
+      place_first_[t] = static_cast<PetscInt>(placed_.size());
       images(lo, hi, &shifts);
       place(t, shifts);
     }
+    // What PlaceAgain needs to recognise the same triangles.
+    placed_tri_ = s.tri;
+    placed_body_ = s.body;
   }
   PetscFunctionReturn(0);
 }
 
-void SurfaceLattice::Geometry() {
-  for (Placed &pl : placed_) {
-    for (int a = 0; a < 3; ++a) {
-      pl.lo[a] = std::min({pl.p[0][a], pl.p[1][a], pl.p[2][a]});
-      pl.hi[a] = std::max({pl.p[0][a], pl.p[1][a], pl.p[2][a]});
+void SurfaceLattice::ImageRange(const Vec3 &lo, const Vec3 &hi, PetscInt mlo[3], PetscInt mhi[3]) const {
+  // Region of interest in coordinates: the region's nodes plus one spacing (a link's reach).
+  for (int a = 0; a < 3; ++a) {
+    const double rlo = origin_[a] - 1.0, rhi = origin_[a] + dim_[a] + 1.0;
+    if (box_.periodic[a]) {
+      const double L = static_cast<double>(box_.n[a]);
+      mlo[a] = static_cast<PetscInt>(std::ceil((rlo - hi[a]) / L));
+      mhi[a] = static_cast<PetscInt>(std::floor((rhi - lo[a]) / L));
+    } else {
+      mlo[a] = 0;
+      mhi[a] = (hi[a] >= rlo && lo[a] <= rhi) ? 0 : -1;
     }
-    const Vec3 e1{pl.p[1][0] - pl.p[0][0], pl.p[1][1] - pl.p[0][1], pl.p[1][2] - pl.p[0][2]};
-    const Vec3 e2{pl.p[2][0] - pl.p[0][0], pl.p[2][1] - pl.p[0][1], pl.p[2][2] - pl.p[0][2]};
-    pl.n = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
-    pl.d = pl.n[0] * pl.p[0][0] + pl.n[1] * pl.p[0][1] + pl.n[2] * pl.p[0][2];
   }
+}
+
+bool SurfaceLattice::PlaceAgain(const TriangleSurface &s, bool *holds) {
+  const size_t nt = s.tri.size();
+  if (placed_tri_.size() != nt || s.tri != placed_tri_ || s.body != placed_body_ || layout_.size() != placed_.size())
+    return false;
+  for (const auto &t : s.tri)
+    for (int k = 0; k < 3; ++k)
+      if (t[k] < 0 || static_cast<size_t>(t[k]) >= s.x.size()) return false;  // Place reports it
+  // The same triangles, each with the same images: the same placed sequence as the last Place, which
+  // is the layout's (every Update ends with the layout matching it). Positions, geometry and the
+  // layout test in one pass.
+  bool near_layout = true;
+  const size_t np = placed_.size();
+  for (size_t t = 0; t < nt; ++t) {
+    const Vec3 &x0 = s.x[s.tri[t][0]], &x1 = s.x[s.tri[t][1]], &x2 = s.x[s.tri[t][2]];
+    Vec3 lo, hi;
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min({x0[a], x1[a], x2[a]});
+      hi[a] = std::max({x0[a], x1[a], x2[a]});
+    }
+    std::array<PetscInt, 6> m;
+    ImageRange(lo, hi, m.data(), m.data() + 3);
+    if (m != place_images_[t]) return false;
+    const size_t end = t + 1 < nt ? static_cast<size_t>(place_first_[t + 1]) : np;
+    for (size_t i = static_cast<size_t>(place_first_[t]); i < end; ++i) {
+      Placed &pl = placed_[i];
+      for (int a = 0; a < 3; ++a) {
+        pl.p[0][a] = x0[a] + pl.shift[a];
+        pl.p[1][a] = x1[a] + pl.shift[a];
+        pl.p[2][a] = x2[a] + pl.shift[a];
+      }
+      SetGeometry(&pl);
+      const Placed &l = layout_[i];
+      for (int k = 0; k < 3; ++k)
+        for (int a = 0; a < 3; ++a) near_layout = near_layout && std::fabs(pl.p[k][a] - l.p[k][a]) <= kSlack;
+    }
+  }
+  *holds = near_layout;
+  return true;
+}
+
+void SurfaceLattice::SetGeometry(Placed *t) {
+  Placed &pl = *t;
+  for (int a = 0; a < 3; ++a) {
+    pl.lo[a] = std::min({pl.p[0][a], pl.p[1][a], pl.p[2][a]});
+    pl.hi[a] = std::max({pl.p[0][a], pl.p[1][a], pl.p[2][a]});
+  }
+  const Vec3 e1{pl.p[1][0] - pl.p[0][0], pl.p[1][1] - pl.p[0][1], pl.p[1][2] - pl.p[0][2]};
+  const Vec3 e2{pl.p[2][0] - pl.p[0][0], pl.p[2][1] - pl.p[0][1], pl.p[2][2] - pl.p[0][2]};
+  pl.n = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+  pl.d = pl.n[0] * pl.p[0][0] + pl.n[1] * pl.p[0][1] + pl.n[2] * pl.p[0][2];
+}
+
+void SurfaceLattice::Geometry() {
+  for (Placed &pl : placed_) SetGeometry(&pl);
 }
 
 bool SurfaceLattice::LayoutHolds() const {
@@ -856,8 +908,10 @@ PetscErrorCode SurfaceLattice::EvaluateLinks() {
   const bool keep = link_tolerance_ > 0;
   if (keep) DriftFromReference();
   evaluated_.clear();
+  // Pass 1 reads only the per-link decision arrays (front to back) and lists the links to evaluate;
+  // pass 2 evaluates them, fetching each one's records ahead (they are scattered, and after an LB
+  // sweep none is in cache).
   for (size_t l = 0; l < set_.links.size(); ++l) {
-    CutLink &best = set_.links[l];
     // Every other candidate was at least set_.margin from the link when it was last searched, and no
     // point of the surface has moved as far since: they still miss, and the link's crossing is on
     // the same triangle, found by the same tests as in a full search (the same result, bit for bit).
@@ -867,12 +921,26 @@ PetscErrorCode SurfaceLattice::EvaluateLinks() {
     // computed (drift from the reference now plus drift then): q, weights and triangle are kept (the
     // crossing point, sum w_k x_k, follows the vertices). A link that would pass the tolerance before
     // its triangle does has the triangle re-referenced at the next Update, so it is not re-tested
-    // every time. (Only what this decision needs is read before it: most links stop here.)
+    // every time.
     if (on_winner && keep && !tri_fresh_[t]) {
       if (tri_drift_[t] + set_.drift[l] <= link_tolerance_) continue;
       tri_reset_[t] = 1;
     }
     evaluated_.push_back(static_cast<PetscInt>(l));
+  }
+  constexpr size_t kAhead = 8;
+  for (size_t e = 0; e < evaluated_.size(); ++e) {
+    if (e + kAhead < evaluated_.size()) {
+      const PetscInt f = evaluated_[e + kAhead];
+      __builtin_prefetch(&set_.links[f]);
+      __builtin_prefetch(&set_.origin[f]);
+      __builtin_prefetch(&set_.cand_begin[f]);
+      if (set_.winner[f] >= 0) __builtin_prefetch(&placed_[set_.winner[f]]);
+    }
+    const size_t l = static_cast<size_t>(evaluated_[e]);
+    CutLink &best = set_.links[l];
+    const PetscInt t = set_.winner[l];
+    const bool on_winner = t >= 0 && motion_total_ - set_.motion[l] < set_.margin[l];
     const int i = best.dir;
     const Vec3 &o = set_.origin[l];
     Vec3 llo = o, lhi = o;
@@ -1007,9 +1075,13 @@ PetscErrorCode SurfaceLattice::Update(const TriangleSurface &s, double motion) {
   PetscCheck(motion >= 0 && motion <= 0.5, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
              "SurfaceLattice::Update: surface motion %g lattice spacings; allowed 0 to 0.5 per update", motion);
   double t0 = MPI_Wtime();
-  PetscCall(Place(s, false));
-  Geometry();
-  const bool relaid = !LayoutHolds();
+  bool holds = false;
+  if (!PlaceAgain(s, &holds)) {
+    PetscCall(Place(s, false));
+    Geometry();
+    holds = LayoutHolds();
+  }
+  const bool relaid = !holds;
   if (relaid) Layout();
   double t1 = MPI_Wtime();
   seconds_.place += t1 - t0;

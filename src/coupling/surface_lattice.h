@@ -180,7 +180,15 @@ class SurfaceLattice {
   static constexpr int32_t kFluid = -1, kUnknown = -2;
 
   PetscErrorCode Place(const TriangleSurface &s, bool whole_bodies);
-  // Bounding box, normal and plane offset of every placed triangle at its current position.
+  // Periodic images [mlo, mhi] (in periods per axis) of a box that meet the region plus one spacing.
+  void ImageRange(const Vec3 &lo, const Vec3 &hi, PetscInt mlo[3], PetscInt mhi[3]) const;
+  // The fast form of Place + Geometry + LayoutHolds for the same triangles as the last Place, each
+  // with the same periodic images: moves the placed triangles in place. False (nothing decided) when
+  // the triangles or an image changed; then *holds is whether the layout still covers them.
+  bool PlaceAgain(const TriangleSurface &s, bool *holds);
+  // Bounding box, normal and plane offset of a placed triangle at its current position.
+  static void SetGeometry(Placed *pl);
+  // ... of every placed triangle.
   void Geometry();
   // Whether the layout still covers the placed triangles: the same (triangle, image) sequence, each
   // vertex within kSlack (max norm) of its position at layout time.
@@ -236,6 +244,11 @@ class SurfaceLattice {
   std::vector<PetscInt> swept_;
   std::vector<PetscInt> near_list_;  // region nodes with near_ != 0
   std::vector<Placed> placed_;
+  // From the last Place (not whole_bodies): its triangles and bodies, each triangle's first entry in
+  // placed_ (its images follow it) and its image range (mlo, mhi).
+  std::vector<std::array<PetscInt, 3>> placed_tri_;
+  std::vector<PetscInt> placed_body_, place_first_;
+  std::vector<std::array<PetscInt, 6>> place_images_;
   // Placed triangles per voxel: bin_items_[bin_begin_[r] .. bin_begin_[r] + bin_count_[r]); only the
   // voxels in bin_touched_ are non-empty (reset one by one, so binning costs O(triangles)).
   std::vector<PetscInt> bin_begin_, bin_count_, bin_items_, bin_touched_;

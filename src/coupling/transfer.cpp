@@ -1,5 +1,6 @@
 #include "coupling/transfer.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace lbfe::coupling {
@@ -44,53 +45,92 @@ ForceTorque LinkTotals(const TriangleSurface &s, const std::vector<CutLink> &lin
 }
 
 void LinkTransfer::Assign(const std::vector<CutLink> &links) {
-  tri_.resize(links.size());
-  dir_.resize(links.size());
-  w_.resize(links.size());
-  for (size_t l = 0; l < links.size(); ++l) {
-    tri_[l] = static_cast<int32_t>(links[l].tri);
-    dir_[l] = static_cast<uint8_t>(links[l].dir);
-    w_[l] = links[l].w;
+  const size_t n = links.size();
+  int32_t ntri = 0;
+  for (const CutLink &L : links) ntri = std::max(ntri, static_cast<int32_t>(L.tri) + 1);
+  // Counting sort by triangle, stable (links of one triangle keep their order).
+  count_.assign(static_cast<size_t>(ntri) + 1, 0);
+  for (const CutLink &L : links) ++count_[L.tri + 1];
+  for (int32_t t = 0; t < ntri; ++t) count_[t + 1] += count_[t];
+  link_.resize(n);
+  tri_.resize(n);
+  dir_.resize(n);
+  w_.resize(n);
+  copy_.resize(n);
+  for (size_t l = 0; l < n; ++l) {
+    const int32_t k = count_[links[l].tri]++;
+    link_[k] = static_cast<int32_t>(l);
+    copy_[l] = k;
+    tri_[k] = static_cast<int32_t>(links[l].tri);
+    dir_[k] = static_cast<uint8_t>(links[l].dir);
+    w_[k] = links[l].w;
   }
 }
 
 void LinkTransfer::Update(const std::vector<CutLink> &links, const std::vector<PetscInt> &changed) {
   for (PetscInt l : changed) {
-    tri_[l] = static_cast<int32_t>(links[l].tri);
-    dir_[l] = static_cast<uint8_t>(links[l].dir);
-    w_[l] = links[l].w;
+    const int32_t k = copy_[l];
+    tri_[k] = static_cast<int32_t>(links[l].tri);
+    dir_[k] = static_cast<uint8_t>(links[l].dir);
+    w_[k] = links[l].w;
   }
 }
 
+namespace {
+// kVelocity as doubles (no int conversion per link).
+struct DoubleVelocities {
+  double c[kQ][3];
+  DoubleVelocities() {
+    for (int q = 0; q < kQ; ++q)
+      for (int a = 0; a < 3; ++a) c[q][a] = kVelocity[q][a];
+  }
+};
+const DoubleVelocities kC;
+}  // namespace
+
 void LinkTransfer::WallSpeeds(const TriangleSurface &s, std::vector<double> *c_dot_u) const {
   c_dot_u->resize(dir_.size());
-  const auto *tri = s.tri.data();
-  const Vec3 *v = s.v.data();
-  double *out = c_dot_u->data();
-  for (size_t l = 0; l < dir_.size(); ++l) {
-    const auto &t = tri[tri_[l]];
-    const Vec3 &w = w_[l];
-    double u[3];
-    for (int k = 0; k < 3; ++k) u[k] = w[0] * v[t[0]][k] + w[1] * v[t[1]][k] + w[2] * v[t[2]][k];
-    const int *c = kVelocity[dir_[l]];
-    out[l] = c[0] * u[0] + c[1] * u[1] + c[2] * u[2];
+  double *__restrict out = c_dot_u->data();
+  const size_t n = dir_.size();
+  for (size_t k = 0; k < n;) {
+    // One triangle's links: its vertex velocities once (locals: the stores to `out` cannot alias them).
+    const int32_t t = tri_[k];
+    const auto &tv = s.tri[t];
+    double v[3][3];
+    for (int j = 0; j < 3; ++j)
+      for (int a = 0; a < 3; ++a) v[j][a] = s.v[tv[j]][a];
+    for (; k < n && tri_[k] == t; ++k) {
+      const Vec3 &w = w_[k];
+      const double *c = kC.c[dir_[k]];
+      double cu = 0;
+      for (int a = 0; a < 3; ++a) cu += c[a] * (w[0] * v[0][a] + w[1] * v[1][a] + w[2] * v[2][a]);
+      out[k] = cu;
+    }
   }
 }
 
 void LinkTransfer::SpreadMomenta(const TriangleSurface &s, const std::vector<double> &momentum,
                                  const double offset[kQ], std::vector<Vec3> *vertex_force, Vec3 *total) const {
-  const auto *tri = s.tri.data();
   Vec3 *vf = vertex_force->data();
+  const double *__restrict m = momentum.data();
   double sum[3] = {0, 0, 0};
-  for (size_t l = 0; l < dir_.size(); ++l) {
-    const int b = dir_[l];
-    const double m = momentum[l] - offset[b];
-    const double F[3] = {m * kVelocity[b][0], m * kVelocity[b][1], m * kVelocity[b][2]};
-    const auto &t = tri[tri_[l]];
-    const Vec3 &w = w_[l];
+  const size_t n = dir_.size();
+  for (size_t k = 0; k < n;) {
+    // One triangle's links: their forces on its three vertices summed here, added once.
+    const int32_t t = tri_[k];
+    double acc[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+    for (; k < n && tri_[k] == t; ++k) {
+      const int b = dir_[k];
+      const double mb = m[k] - offset[b];
+      const double F[3] = {mb * kC.c[b][0], mb * kC.c[b][1], mb * kC.c[b][2]};
+      const Vec3 &w = w_[k];
+      for (int j = 0; j < 3; ++j)
+        for (int a = 0; a < 3; ++a) acc[j][a] += w[j] * F[a];
+      for (int a = 0; a < 3; ++a) sum[a] += F[a];
+    }
+    const auto &tv = s.tri[t];
     for (int j = 0; j < 3; ++j)
-      for (int a = 0; a < 3; ++a) vf[t[j]][a] += w[j] * F[a];
-    for (int a = 0; a < 3; ++a) sum[a] += F[a];
+      for (int a = 0; a < 3; ++a) vf[tv[j]][a] += acc[j][a];
   }
   for (int a = 0; a < 3; ++a) (*total)[a] += sum[a];
 }

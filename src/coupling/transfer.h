@@ -47,9 +47,15 @@ ForceTorque LinkTotals(const TriangleSurface &s, const std::vector<CutLink> &lin
 ForceTorque VertexTotals(const TriangleSurface &s, const std::vector<Vec3> &vertex_force);
 
 // The per-step transfer of a fixed set of cut links, from compact copies of what it reads of each
-// link (triangle, direction, weights: 29 bytes instead of a CutLink's 80), taken again only for the
+// link (triangle, direction, weights: 33 bytes instead of a CutLink's 80), taken again only for the
 // links whose crossing changed. The fluid's moving bounce-back needs only c_b.u_b of each link and
 // gives back a scalar s_b per link (force s_b c_b), so both directions are one number per link.
+// The copies are grouped by triangle (at Assign), and the per-link numbers exchanged with the fluid
+// are in that order (hand the fluid its links in Order()): a triangle's vertex velocities are read
+// once for all its links, its links' forces are summed in registers and added to its vertices once,
+// and the per-link arrays are read and written front to back (after an LB sweep none of them is in
+// cache). A link whose triangle changes in an Update stays where it is (a group of its own: correct,
+// only less grouped until the next Assign).
 class LinkTransfer {
  public:
   // Copies of every link (after the link list changed).
@@ -57,17 +63,25 @@ class LinkTransfer {
   // Copies of the links `changed` only (indices into the same list as the last Assign).
   void Update(const std::vector<CutLink> &links, const std::vector<PetscInt> &changed);
   size_t Size() const { return dir_.size(); }
-  // c_b . u_b per link, u_b = sum_j xi_j v_j (SurfaceVelocity) on the surface `s` the links index.
+  // The links in transfer order: entry k is the index (into the Assign list) of the k-th link of
+  // WallSpeeds and SpreadMomenta.
+  const std::vector<int32_t> &Order() const { return link_; }
+  // c_b . u_b per link in Order(), u_b = sum_j xi_j v_j (SurfaceVelocity) on the surface `s` the
+  // links index.
   void WallSpeeds(const TriangleSurface &s, std::vector<double> *c_dot_u) const;
-  // Each link's force (s_b - offset[b]) c_b, spread as SpreadLinkForces does, added to vertex_force
-  // (sized to the surface's vertices) and to *total.
+  // Each link's force (s_b - offset[b]) c_b, momentum[k] for the k-th link of Order(), spread as
+  // SpreadLinkForces does, added to vertex_force (sized to the surface's vertices) and to *total.
   void SpreadMomenta(const TriangleSurface &s, const std::vector<double> &momentum, const double offset[kQ],
                      std::vector<Vec3> *vertex_force, Vec3 *total) const;
 
  private:
-  std::vector<int32_t> tri_;
+  // Per copy k (grouped by triangle): the link it copies, its triangle, direction and weights; and
+  // per link, its copy.
+  std::vector<int32_t> link_, tri_;
   std::vector<uint8_t> dir_;
   std::vector<Vec3> w_;
+  std::vector<int32_t> copy_;
+  std::vector<int32_t> count_;  // Assign's counting sort
 };
 
 // Largest vertex displacement between two positions of the same vertices (collective max). Errors

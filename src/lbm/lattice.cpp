@@ -59,6 +59,7 @@ PetscErrorCode LatticeFluid::Setup(MPI_Comm comm, const PetscInt n[3], const boo
              params.pressure_axis);
   comm_ = comm;
   params_ = params;
+  for (int q = 0; q < kQ; ++q) wall_factor_[q] = 2.0 * kW[q] * params.rho0 / kCs2;
   for (int d = 0; d < 3; ++d) {
     n_[d] = n[d];
     periodic_[d] = periodic[d];

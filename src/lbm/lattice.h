@@ -176,7 +176,8 @@ class LatticeFluid {
   }
   std::int64_t Offset(int q) const { return kC[q][0] + sx_ * (kC[q][1] + sy_ * (std::int64_t)kC[q][2]); }
   // 2 w_q ρ₀ (c_q·u)/c_s², the moving-wall term of link direction q, from c_q·u.
-  double WallCorrection(int q, double c_dot_u) const { return 2.0 * kW[q] * params_.rho0 * c_dot_u / kCs2; }
+  double WallCorrection(int q, double c_dot_u) const { return wall_factor_[q] * c_dot_u; }
+  std::array<double, kQ> wall_factor_{};  // 2 w_q ρ₀ / c_s² (Setup)
   PetscErrorCode BuildNeighbours();
   void BuildRuns();
   void AddStaticLinks(std::int64_t src);

@@ -3,6 +3,7 @@
 // balances, too-fast motion stops the run, and the l_fea check warns on coarse meshes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -121,14 +122,21 @@ TEST(CouplingTransfer, CompactLinkTransferMatchesTheCutLinks) {
     kept.WallSpeeds(s, &cu);
     fresh.WallSpeeds(s, &cu_fresh);
     ASSERT_EQ(cu.size(), links.size());
-    std::vector<double> m(links.size());
-    std::vector<Vec3> f(links.size());
-    for (size_t l = 0; l < links.size(); ++l) {
+    // Both transfers list every link once; kept keeps Assign's order through the partial updates.
+    std::vector<int32_t> seen(links.size(), 0);
+    for (int32_t l : kept.Order()) ++seen[l];
+    EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), static_cast<long>(links.size()));
+    std::vector<double> m(links.size());  // in kept's order
+    std::vector<Vec3> f(links.size());    // in link order
+    std::vector<double> cu_by_link(links.size());
+    for (size_t k = 0; k < links.size(); ++k) cu_by_link[fresh.Order()[k]] = cu_fresh[k];
+    for (size_t k = 0; k < links.size(); ++k) {
+      const size_t l = kept.Order()[k];
       const int *c = kVelocity[links[l].dir];
-      EXPECT_NEAR(cu[l], c[0] * ub[l][0] + c[1] * ub[l][1] + c[2] * ub[l][2], 1e-17);
-      EXPECT_EQ(cu[l], cu_fresh[l]) << "step " << step << " link " << l;
-      m[l] = u(gen);
-      for (int a = 0; a < 3; ++a) f[l][a] = (m[l] - offset[links[l].dir]) * c[a];
+      EXPECT_NEAR(cu[k], c[0] * ub[l][0] + c[1] * ub[l][1] + c[2] * ub[l][2], 1e-17);
+      EXPECT_EQ(cu[k], cu_by_link[l]) << "step " << step << " link " << l;
+      m[k] = u(gen);
+      for (int a = 0; a < 3; ++a) f[l][a] = (m[k] - offset[links[l].dir]) * c[a];
     }
     std::vector<Vec3> vf(s.x.size(), Vec3{0, 0, 0}), ref(s.x.size(), Vec3{0, 0, 0});
     Vec3 total{0, 0, 0};
