@@ -57,8 +57,12 @@ class ElasticSolid {
   PetscErrorCode ZeroConstrained(Vec v) const;
   // A := A with constrained rows and columns zeroed and unit diagonal.
   PetscErrorCode ConstrainOperator(Mat A) const;
-  // KSP with prefix -fem_ (default CG + GAMG with the rigid-body near-null space), set up on A.
-  PetscErrorCode CreateSolver(Mat A, PetscReal rtol, const char *prefix, KSP *ksp) const;
+  // KSP with prefix -fem_, set up on A. Default CG + GAMG with the rigid-body near-null space; with
+  // `repeated` (one operator, a solve every time step) a sparse Cholesky factorisation, computed once
+  // (PETSc's own on one rank, MUMPS on several), while the system has at most kDirectMaxDofs
+  // unknowns. -fem_ksp_type / -fem_pc_type override either.
+  PetscErrorCode CreateSolver(Mat A, PetscReal rtol, const char *prefix, KSP *ksp, bool repeated = false) const;
+  static constexpr PetscInt kDirectMaxDofs = 200000;
 
   // Static solve K u = F under the Dirichlet conditions; on entry u holds the prescribed values at
   // constrained dofs (zero for a clamp). The constrained operator and its KSP are built once.

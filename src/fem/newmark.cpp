@@ -78,7 +78,7 @@ class NewmarkIntegrator : public TimeIntegrator {
     PetscCall(MatScale(Keff_, 1 + c_[1] * p_.rayleigh_stiffness));
     PetscCall(MatAXPY(Keff_, c_[0] + c_[1] * p_.rayleigh_mass, solid_.Mass(), SAME_NONZERO_PATTERN));
     PetscCall(solid_.ConstrainOperator(Keff_));
-    PetscCall(solid_.CreateSolver(Keff_, 1e-10, "fem_", &ksp_));
+    PetscCall(solid_.CreateSolver(Keff_, 1e-10, "fem_", &ksp_, true));
     // An iterative solve starts from u_n (close to u_{n+1}); a direct one (preonly) takes none.
     PetscBool direct;
     PetscCall(PetscObjectTypeCompare((PetscObject)ksp_, KSPPREONLY, &direct));
