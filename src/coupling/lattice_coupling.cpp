@@ -185,10 +185,12 @@ PetscErrorCode LatticeCoupling::Move(const SourceSurface &mine) {
   double t0 = MPI_Wtime();
   // The swept-node band of the lattice update needs a bound on every vertex's motion; a vertex new
   // to some rank's list has none, and then the update takes the largest motion it allows.
-  int new_vertices = mine.vertex != previous_ids_, any_new = 0;
-  PetscCallMPI(MPI_Allreduce(&new_vertices, &any_new, 1, MPI_INT, MPI_MAX, fluid_->Comm()));
+  // (Whether any rank has new vertices goes in the motion check's collective.)
+  const int new_vertices = mine.vertex != previous_ids_;
+  int any_new = new_vertices;
   if (!new_vertices) {
-    PetscCall(CheckSurfaceMotion(fluid_->Comm(), previous_x_, mine.x, params_.max_motion, &counters_.max_motion));
+    PetscCall(
+        CheckSurfaceMotion(fluid_->Comm(), previous_x_, mine.x, params_.max_motion, &counters_.max_motion, &any_new));
   } else {
     std::vector<Vec3> before, after;
     for (size_t j = 0; j < mine.vertex.size(); ++j) {
@@ -197,7 +199,7 @@ PetscErrorCode LatticeCoupling::Move(const SourceSurface &mine) {
       before.push_back(previous_x_[it - previous_ids_.begin()]);
       after.push_back(mine.x[j]);
     }
-    PetscCall(CheckSurfaceMotion(fluid_->Comm(), before, after, params_.max_motion, &counters_.max_motion));
+    PetscCall(CheckSurfaceMotion(fluid_->Comm(), before, after, params_.max_motion, &counters_.max_motion, &any_new));
     previous_ids_ = mine.vertex;
   }
   previous_x_ = mine.x;

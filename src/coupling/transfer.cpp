@@ -145,7 +145,7 @@ ForceTorque VertexTotals(const TriangleSurface &s, const std::vector<Vec3> &vert
 }
 
 PetscErrorCode CheckSurfaceMotion(MPI_Comm comm, const std::vector<Vec3> &before, const std::vector<Vec3> &after,
-                                  double limit, double *max_motion) {
+                                  double limit, double *max_motion, int *flag) {
   PetscFunctionBeginUser;
   PetscCheck(before.size() == after.size(), PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ,
              "CheckSurfaceMotion: %zu vertices before, %zu after", before.size(), after.size());
@@ -161,7 +161,10 @@ PetscErrorCode CheckSurfaceMotion(MPI_Comm comm, const std::vector<Vec3> &before
       worst = j;
     }
   }
-  PetscCallMPI(MPI_Allreduce(&local, max_motion, 1, MPI_DOUBLE, MPI_MAX, comm));
+  double mine[2] = {local, flag ? static_cast<double>(*flag) : 0.0}, all[2];
+  PetscCallMPI(MPI_Allreduce(mine, all, 2, MPI_DOUBLE, MPI_MAX, comm));
+  *max_motion = all[0];
+  if (flag) *flag = static_cast<int>(all[1]);
   PetscCheck(*max_motion <= limit, comm, PETSC_ERR_ARG_OUTOFRANGE,
              "the solid surface moved %g lattice spacings in one step (vertex %zu on the rank that found it at "
              "%g), more than the limit %g: the coupling cannot track a surface that skips lattice nodes; lower the "

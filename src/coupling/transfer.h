@@ -87,7 +87,8 @@ class LinkTransfer {
 // Largest vertex displacement between two positions of the same vertices (collective max). Errors
 // with the vertex and the fix when it exceeds `limit` lattice spacings: the cover/uncover
 // bookkeeping and the local inside test assume the surface never skips a node.
+// `flag` (optional): an int reduced (max over ranks) in the same collective.
 PetscErrorCode CheckSurfaceMotion(MPI_Comm comm, const std::vector<Vec3> &before, const std::vector<Vec3> &after,
-                                  double limit, double *max_motion);
+                                  double limit, double *max_motion, int *flag = nullptr);
 
 }  // namespace lbfe::coupling
