@@ -1,7 +1,9 @@
 // The parallel coupling on 2 ranks: triangles held by a scattered "FE" partition are routed to the
 // DMDA ranks whose region they reach; the cut links, node states and covered/uncovered nodes each
 // rank finds, and the vertex forces returned to the senders, are those of one rank holding
-// everything, while a moving surface deforms and translates.
+// everything, while a moving surface deforms and translates. And a route that reuses its blocks
+// (SHORT messages) gives, step by step, what a fresh SurfaceExchange gives, while triangles move from
+// one rank's region to the other's and the FE partition changes.
 #include <gtest/gtest.h>
 #include <petscdmda.h>
 
@@ -64,12 +66,14 @@ class CouplingParallel : public ::testing::Test {
     for (size_t j = 0; j < global_.x.size(); ++j) gid_.push_back(static_cast<PetscInt>(j));
   }
 
-  // The triangles this rank "holds" in an FE partition unrelated to the lattice's.
-  SourceSurface Mine() const {
+  // The triangles this rank "holds" in an FE partition unrelated to the lattice's: round robin, or
+  // (by_body) body b on rank b % size.
+  SourceSurface Mine(bool by_body = false) const {
     SourceSurface m;
     std::vector<bool> used(global_.x.size(), false);
     for (size_t t = 0; t < global_.tri.size(); ++t) {
-      if (static_cast<PetscMPIInt>((t * 7) % size_) != rank_) continue;
+      const size_t owner = by_body ? static_cast<size_t>(global_.body[t]) : t * 7;
+      if (static_cast<PetscMPIInt>(owner % size_) != rank_) continue;
       m.tri.push_back(global_.tri[t]);
       m.body.push_back(global_.body[t]);
       for (PetscInt v : global_.tri[t]) used[v] = true;
@@ -204,6 +208,88 @@ TEST_F(CouplingParallel, RoutedSurfaceGivesTheSameLinksFlagsAndForcesAsOneRank) 
     EXPECT_NEAR(t_par.force[a], t_ser.force[a], 1e-12 * f_serial.size());
     EXPECT_NEAR(t_par.torque[a], t_ser.torque[a], 1e-12 * f_serial.size() * n_);
   }
+}
+
+// Body 1 (on rank 1 in the by-body partition), a small sphere, crosses the rank boundary in steps of
+// one spacing, leaves rank 0's region and comes back through the periodic boundary, with a tiny step
+// between (the same triangles reach the same ranks); body 0 (rank 0) stays put with new velocities
+// every step. So messages are SHORT from one source and FULL from the other, all SHORT, or none
+// after FULL ones; at step 40 the FE partition changes. Each step the route must equal a fresh
+// exchange's, bit for bit, and forces must return, summed, to ranks that sent the vertices.
+TEST_F(CouplingParallel, ReusedRouteEqualsAFreshRouteWhileTrianglesChangeRanks) {
+  ASSERT_EQ(size_, 2) << "registered with 2 ranks";
+  int ax = 0;  // the axis the lattice is split along: rank 0 owns [0, 20), its region is [-5, 25]
+  while (ax < 3 && box_.hi[ax] - box_.lo[ax] == n_) ++ax;
+  ASSERT_LT(ax, 3);
+  ASSERT_EQ(box_.lo[ax], rank_ == 0 ? 0 : n_ / 2);
+  Vec3 c1{20.1, 19.4, 19.8};
+  c1[ax] = 20.0;
+  global_ = TriangleSurface{};
+  AppendIcosphere({4.3, 10.2, 38.6}, 4.7, 3, 0, &global_);
+  AppendIcosphere(c1, 3.0, 3, 1, &global_);
+  const size_t half = global_.x.size() / 2;  // body 0's vertices come first
+  SurfaceExchange ex;
+  ASSERT_EQ(ex.Setup(PETSC_COMM_WORLD, box_, 4), 0);
+  TriangleSurface local;
+  int checked_forces = 0;
+  for (int step = 0; step <= 64; ++step) {
+    for (size_t j = 0; j < global_.x.size(); ++j) {
+      for (int a = 0; a < 3; ++a) global_.v[j][a] = 1e-3 * std::sin(0.1 * step + 0.01 * j + a);
+      if (j >= half && step > 0) global_.x[j][ax] += step % 2 ? 1.0 : 1e-6;
+    }
+    const bool whole = step == 0;
+    const SourceSurface mine = Mine(step < 40);
+    ASSERT_EQ(ex.Route(mine, whole, &local), 0);
+    SurfaceExchange fresh;
+    TriangleSurface ref;
+    ASSERT_EQ(fresh.Setup(PETSC_COMM_WORLD, box_, 4), 0);
+    ASSERT_EQ(fresh.Route(mine, whole, &ref), 0);
+    const bool same[6] = {local.x == ref.x,
+                          local.v == ref.v,
+                          local.tri == ref.tri,
+                          local.body == ref.body,
+                          ex.LocalVertexIds() == fresh.LocalVertexIds(),
+                          ex.ReceivedTriangles() == fresh.ReceivedTriangles()};
+    const char *what[6] = {"x", "v", "tri", "body", "LocalVertexIds", "ReceivedTriangles"};
+    int all_same = 1;
+    for (int k = 0; k < 6; ++k) {
+      EXPECT_TRUE(same[k]) << what[k] << " differs from a fresh route's at step " << step;
+      all_same &= same[k];
+    }
+    // Both ranks stop together (a rank left alone would wait in the next collective).
+    MPI_Allreduce(MPI_IN_PLACE, &all_same, 1, MPI_INT, MPI_MIN, PETSC_COMM_WORLD);
+    ASSERT_TRUE(all_same) << "step " << step;
+    // Body 1 (centre 30 at step 20, radius 3) lies between rank 0's region and its periodic image.
+    PetscInt body1 = 0;
+    for (PetscInt b : local.body) body1 += b == 1;
+    if (rank_ == 0 && (step == 0 || step == 20 || step == 64)) {
+      EXPECT_EQ(body1 == 0, step == 20) << "step " << step;
+    }
+    if (step % 3) continue;
+    // Forces with exact sums (small integers); every fifth vertex has none and sends nothing.
+    std::vector<Vec3> f(local.x.size());
+    const std::vector<PetscInt> &gid = ex.LocalVertexIds();
+    for (size_t j = 0; j < f.size(); ++j)
+      f[j] = gid[j] % 5 ? Vec3{double(gid[j] % 17), double(rank_ + 1), double(step)} : Vec3{0, 0, 0};
+    std::vector<PetscInt> ids, ids_ref;
+    std::vector<Vec3> back, back_ref;
+    ASSERT_EQ(ex.ReturnForces(f, &ids, &back), 0);
+    ASSERT_EQ(fresh.ReturnForces(f, &ids_ref, &back_ref), 0);
+    EXPECT_EQ(ids, ids_ref);
+    EXPECT_EQ(back, back_ref);
+    std::vector<double> given(3 * global_.x.size(), 0.0), returned(3 * global_.x.size(), 0.0);
+    for (size_t j = 0; j < f.size(); ++j)
+      for (int a = 0; a < 3; ++a) given[3 * gid[j] + a] += f[j][a];
+    for (size_t i = 0; i < ids.size(); ++i) {
+      EXPECT_GE(mine.Find(ids[i]), 0) << "force returned to a rank that did not send vertex " << ids[i];
+      for (int a = 0; a < 3; ++a) returned[3 * ids[i] + a] += back[i][a];
+    }
+    MPI_Allreduce(MPI_IN_PLACE, given.data(), (int)given.size(), MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
+    MPI_Allreduce(MPI_IN_PLACE, returned.data(), (int)returned.size(), MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
+    EXPECT_EQ(returned, given) << "step " << step;
+    ++checked_forces;
+  }
+  EXPECT_EQ(checked_forces, 22);
 }
 
 }  // namespace
