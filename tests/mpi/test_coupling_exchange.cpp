@@ -215,7 +215,8 @@ TEST_F(CouplingParallel, RoutedSurfaceGivesTheSameLinksFlagsAndForcesAsOneRank) 
 // between (the same triangles reach the same ranks); body 0 (rank 0) stays put with new velocities
 // every step. So messages are SHORT from one source and FULL from the other, all SHORT, or none
 // after FULL ones; at step 40 the FE partition changes. Each step the route must equal a fresh
-// exchange's, bit for bit, and forces must return, summed, to ranks that sent the vertices.
+// exchange's, bit for bit, hold the triangles that reach this rank, and forces must return, summed,
+// to ranks that sent the vertices.
 TEST_F(CouplingParallel, ReusedRouteEqualsAFreshRouteWhileTrianglesChangeRanks) {
   ASSERT_EQ(size_, 2) << "registered with 2 ranks";
   int ax = 0;  // the axis the lattice is split along: rank 0 owns [0, 20), its region is [-5, 25]
@@ -264,6 +265,36 @@ TEST_F(CouplingParallel, ReusedRouteEqualsAFreshRouteWhileTrianglesChangeRanks) 
     for (PetscInt b : local.body) body1 += b == 1;
     if (rank_ == 0 && (step == 0 || step == 20 || step == 64)) {
       EXPECT_EQ(body1 == 0, step == 20) << "step " << step;
+    }
+    // The triangles received are those whose bounding box meets this rank's region (owned block,
+    // halo 4 and one spacing) or a periodic image of it, found here triangle by triangle.
+    if (step > 0) {
+      std::vector<std::array<PetscInt, 3>> expected, got;
+      for (size_t t = 0; t < global_.tri.size(); ++t) {
+        bool meets = true;
+        for (int a = 0; a < 3; ++a) {
+          double l = PETSC_MAX_REAL, h = PETSC_MIN_REAL;
+          for (PetscInt v : global_.tri[t]) {
+            l = std::min(l, global_.x[v][a]);
+            h = std::max(h, global_.x[v][a]);
+          }
+          bool axis = false;
+          for (int k = -2; k <= 2; ++k)
+            axis = axis || (h + k * n_ >= box_.lo[a] - 5.0 && l + k * n_ <= box_.hi[a] + 5.0);
+          meets = meets && axis;
+        }
+        if (meets) expected.push_back(global_.tri[t]);
+      }
+      const std::vector<PetscInt> &ids = ex.LocalVertexIds();
+      for (const auto &tri : local.tri) {
+        std::array<PetscInt, 3> g{ids[tri[0]], ids[tri[1]], ids[tri[2]]};
+        std::sort(g.begin(), g.end());
+        got.push_back(g);
+      }
+      for (auto &g : expected) std::sort(g.begin(), g.end());
+      std::sort(expected.begin(), expected.end());
+      std::sort(got.begin(), got.end());
+      EXPECT_EQ(got, expected) << "step " << step;
     }
     if (step % 3) continue;
     // Forces with exact sums (small integers); every fifth vertex has none and sends nothing.
