@@ -139,8 +139,8 @@ PetscErrorCode SurfaceExchange::Route(const SourceSurface &mine, bool whole_bodi
   };
   // The bounding box of all this rank's vertices decides most ranks at once: none of the triangles
   // reaches a region it does not meet, all of them reach one it lies inside (on one rank, or a
-  // surface well inside one block, no triangle is looked at). Not for whole bodies, whose boxes
-  // come from every rank.
+  // surface well inside one block, no triangle is looked at). Not for whole bodies: a body's box
+  // comes from every rank and may reach a region that this rank's part of it does not.
   double slo[3] = {PETSC_MAX_REAL, PETSC_MAX_REAL, PETSC_MAX_REAL},
          shi[3] = {PETSC_MIN_REAL, PETSC_MIN_REAL, PETSC_MIN_REAL};
   for (const Vec3 &x : mine.x)
@@ -152,8 +152,10 @@ PetscErrorCode SurfaceExchange::Route(const SourceSurface &mine, bool whole_bodi
   for (int r = 0; r < size_; ++r) {
     std::vector<PetscInt> &list = reach_[r];
     list.clear();
-    const bool meets = nt > 0 && reaches(slo, shi, r);
-    reach_kind_[r] = !meets ? kReachesNone : whole_bodies || !inside(slo, shi, r) ? kReachesSome : kReachesAll;
+    reach_kind_[r] = nt == 0                                                          ? kReachesNone
+                     : whole_bodies || (reaches(slo, shi, r) && !inside(slo, shi, r)) ? kReachesSome
+                     : reaches(slo, shi, r)                                           ? kReachesAll
+                                                                                      : kReachesNone;
     if (reach_kind_[r] == kReachesAll) {
       list.resize(nt);
       std::iota(list.begin(), list.end(), PetscInt(0));

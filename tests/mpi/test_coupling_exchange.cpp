@@ -323,4 +323,51 @@ TEST_F(CouplingParallel, ReusedRouteEqualsAFreshRouteWhileTrianglesChangeRanks) 
   EXPECT_EQ(checked_forces, 22);
 }
 
+// Route(..., whole_bodies = true) sends a body's every triangle to each rank its (global) box
+// reaches, also from a rank whose own part of the body reaches none of that rank's region: here a
+// bar from 6 to 34 along the split axis whose end cap beyond 27 (rank 1's share) lies between rank
+// 0's region [-5, 25] and its periodic image [35, 65].
+TEST_F(CouplingParallel, WholeBodiesReachEveryRankTheirBodyReaches) {
+  ASSERT_EQ(size_, 2) << "registered with 2 ranks";
+  int ax = 0;
+  while (ax < 3 && box_.hi[ax] - box_.lo[ax] == n_) ++ax;
+  ASSERT_LT(ax, 3);
+  Vec3 lo{10, 10, 10}, hi{14, 14, 14};
+  lo[ax] = 6;
+  hi[ax] = 34;
+  global_ = TriangleSurface{};
+  AppendBox(lo, hi, 7, 0, &global_);
+  SourceSurface m;
+  std::vector<bool> used(global_.x.size(), false);
+  PetscInt cap = 0;
+  for (size_t t = 0; t < global_.tri.size(); ++t) {
+    double centroid = 0;
+    for (PetscInt v : global_.tri[t]) centroid += global_.x[v][ax] / 3;
+    const bool on_rank1 = centroid > 27;
+    cap += on_rank1;
+    if (on_rank1 != (rank_ == 1)) continue;
+    m.tri.push_back(global_.tri[t]);
+    m.body.push_back(global_.body[t]);
+    for (PetscInt v : global_.tri[t]) used[v] = true;
+  }
+  ASSERT_GT(cap, 0);
+  for (size_t j = 0; j < used.size(); ++j)
+    if (used[j]) {
+      m.vertex.push_back(static_cast<PetscInt>(j));
+      m.x.push_back(global_.x[j]);
+      m.v.push_back(global_.v[j]);
+    }
+  SurfaceExchange ex;
+  ASSERT_EQ(ex.Setup(PETSC_COMM_WORLD, box_, 4), 0);
+  TriangleSurface local;
+  ASSERT_EQ(ex.Route(m, true, &local), 0);
+  EXPECT_EQ(ex.ReceivedTriangles(), static_cast<PetscInt>(global_.tri.size()));
+  EXPECT_EQ(ex.LocalVertexIds().size(), global_.x.size());
+  // Per triangle, only the cap's triangles reach rank 1's region (the cap is rank 1's share).
+  ASSERT_EQ(ex.Route(m, false, &local), 0);
+  if (rank_ == 0) {
+    EXPECT_EQ(ex.ReceivedTriangles(), static_cast<PetscInt>(global_.tri.size()) - cap);
+  }
+}
+
 }  // namespace
