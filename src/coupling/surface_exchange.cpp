@@ -52,7 +52,6 @@ PetscErrorCode SurfaceExchange::Setup(MPI_Comm comm, const LatticeBox &box, Pets
   reach_.assign(size_, {});
   received_block_.assign(size_, ReceivedBlock{});
   local_gid_.clear();
-  local_slot_.clear();
   local_source_.clear();
   short_offset_.clear();
   short_count_.assign(size_, 0);
@@ -330,7 +329,6 @@ PetscErrorCode SurfaceExchange::Merge(TriangleSurface *local) {
   const size_t n = copies.size();
   local_gid_.resize(n);
   local_source_.resize(n);
-  local_slot_.resize(n);
   short_offset_.resize(n);
   local->x.resize(n);
   local->v.resize(n);
@@ -338,7 +336,6 @@ PetscErrorCode SurfaceExchange::Merge(TriangleSurface *local) {
     const Copy &c = copies[j];
     local_gid_[j] = c.gid;
     local_source_[j] = c.source;
-    local_slot_[j] = c.slot;
     short_offset_[j] = short_displ[c.source] + 1 + kShortVertexDoubles * static_cast<size_t>(c.slot);
     const double *xv = recv_.data() + base_[c.source] + static_cast<size_t>(stride_[c.source]) * c.slot;
     local->x[j] = {xv[0], xv[1], xv[2]};

@@ -86,11 +86,11 @@ class SurfaceExchange {
   std::vector<std::vector<PetscInt>> reach_;  // scratch: this Route's triangles per rank
   std::vector<char> reach_kind_;              // scratch: none, some or all of them per rank
   std::vector<double> lo_, hi_;               // bounding box per triangle
-  // Receiver side: the block last received from each rank, and the merged local surface: global id,
-  // return address (rank) and position in that rank's block of each local vertex, where its x lies
-  // in the receive buffer when every message is SHORT, and the connectivity.
+  // Receiver side: the block last received from each rank, and the merged local surface: global id
+  // and return address (rank) of each local vertex, where its x lies in the receive buffer when
+  // every message is SHORT, and the connectivity.
   std::vector<ReceivedBlock> received_block_;
-  std::vector<PetscInt> local_gid_, local_slot_;
+  std::vector<PetscInt> local_gid_;
   std::vector<PetscMPIInt> local_source_;
   std::vector<size_t> short_offset_;
   std::vector<int> short_count_;  // the SHORT message size from each rank (0: empty block)
