@@ -79,6 +79,9 @@ PetscErrorCode CoupledSolid::Step() {
     std::vector<PetscInt> ids;
     std::vector<Vec3> f;
     const double t1 = MPI_Wtime();  // ReturnForces times itself
+    // The drag's reduction is the first collective after the fluid step: the time there is the
+    // wait for the slowest rank's LB step.
+    coupling_.AddStageSeconds(CouplingStage::Wait, t1 - t0);
     PetscCall(coupling_.ReturnForces(&ids, &f));
     const double t2 = MPI_Wtime();
     std::vector<double> newton(3 * f.size());
@@ -87,7 +90,7 @@ PetscErrorCode CoupledSolid::Step() {
     PetscCall(surface_->AddNodalForces(ids, newton));
     if (accumulate_)
       PetscCall(VecSetValuesBlocked(accumulate_, (PetscInt)ids.size(), ids.data(), newton.data(), ADD_VALUES));
-    coupling_.AddStageSeconds(CouplingStage::ReturnForces, (t1 - t0) + (MPI_Wtime() - t2));
+    coupling_.AddStageSeconds(CouplingStage::ReturnForces, MPI_Wtime() - t2);
   }
   // 3. Newmark step; the surface's new X + u and v.
   {

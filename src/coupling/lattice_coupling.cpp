@@ -32,7 +32,7 @@ class StageTimer {
 
 const char *CouplingStageName(CouplingStage s) {
   static const char *names[kCouplingStages] = {"source", "motion",  "route",     "place",       "classify",     "links",
-                                               "cover",  "uncover", "set_links", "link_forces", "return_forces"};
+                                               "cover",  "uncover", "set_links", "link_forces", "return_forces", "wait"};
   return names[static_cast<int>(s)];
 }
 
@@ -170,7 +170,9 @@ PetscErrorCode LatticeCoupling::ReturnForces(std::vector<PetscInt> *ids, std::ve
   const double inv = 1.0 / static_cast<double>(collected_steps_);
   for (auto &f : vertex_force_)
     for (int a = 0; a < 3; ++a) f[a] *= inv;
+  const double w0 = exchange_.WaitSeconds();
   PetscCall(exchange_.ReturnForces(vertex_force_, ids, forces));
+  MoveToWait(CouplingStage::ReturnForces, exchange_.WaitSeconds() - w0);
   std::fill(vertex_force_.begin(), vertex_force_.end(), Vec3{0, 0, 0});
   total_ = {0, 0, 0};
   collected_steps_ = 0;
@@ -207,10 +209,12 @@ PetscErrorCode LatticeCoupling::Move(const SourceSurface &mine) {
   seconds_[static_cast<int>(CouplingStage::Motion)] += t1 - t0;
   // 2. The triangles near each rank, re-flagged locally (unless nothing moved: then the same
   // triangles arrive in the same order, and only their velocities are new).
+  const double w0 = exchange_.WaitSeconds();
   PetscCall(exchange_.Route(mine, false, &local_));
   counters_.received_triangles = exchange_.ReceivedTriangles();
   t0 = MPI_Wtime();
   seconds_[static_cast<int>(CouplingStage::Route)] += t0 - t1;
+  MoveToWait(CouplingStage::Route, exchange_.WaitSeconds() - w0);
   if (counters_.max_motion == 0) {
     vertex_force_.assign(local_.x.size(), Vec3{0, 0, 0});
     counters_.covered = counters_.uncovered = 0;
@@ -251,7 +255,11 @@ PetscErrorCode LatticeCoupling::Move(const SourceSurface &mine) {
   }
   std::vector<double> rho_bar;
   PetscInt mine_count = static_cast<PetscInt>(uncover_nodes.size()), all_count = 0;
+  const double w1 = MPI_Wtime();
   PetscCallMPI(MPI_Allreduce(&mine_count, &all_count, 1, MPIU_INT, MPI_SUM, fluid_->Comm()));
+  const double w2 = MPI_Wtime();
+  seconds_[static_cast<int>(CouplingStage::Wait)] += w2 - w1;
+  t1 += w2 - w1;  // (Uncover is timed from t1: the collective is counted once, as Wait)
   if (all_count > 0) PetscCall(fluid_->UncoverNodes(uncover_nodes, uncover_us, &rho_bar));
   for (size_t m = 0; m < uncover_nodes.size(); ++m) {
     const auto &us = uncover_us[m];

@@ -44,7 +44,10 @@ struct CouplingCounters {
 // Parts of the coupling's cost (everything that is neither the LB step nor the FE step), timed apart:
 // the surface from the solid (the caller's), the motion check, routing, placing and laying out the
 // triangles, node states and flipped nodes, the link set and crossings, covering, uncovering, the
-// links handed to the fluid, link forces after each LB step, forces back to the solid.
+// links handed to the fluid, link forces after each LB step, forces back to the solid; and Wait, the
+// time in the few-byte collectives that open the exchanges (counts, the uncover count): there a rank
+// waits for the slowest one to finish its fluid or solid step, so on several ranks it measures the
+// imbalance of those steps (and the collective's latency), not coupling work.
 enum class CouplingStage {
   Source,
   Motion,
@@ -57,6 +60,7 @@ enum class CouplingStage {
   SetLinks,
   LinkForces,
   ReturnForces,
+  Wait,
   Count
 };
 constexpr int kCouplingStages = static_cast<int>(CouplingStage::Count);
@@ -91,6 +95,11 @@ class LatticeCoupling {
   void AddStageSeconds(CouplingStage s, double seconds) { seconds_[static_cast<int>(s)] += seconds; }
 
  private:
+  // Seconds a stage's timer counted that were spent waiting in an exchange: moved to Wait.
+  void MoveToWait(CouplingStage s, double seconds) {
+    seconds_[static_cast<int>(s)] -= seconds;
+    seconds_[static_cast<int>(CouplingStage::Wait)] += seconds;
+  }
   // Hands the links to the fluid: the whole list when it changed since the fluid's last
   // SetMovingLinks (or `relist`), else only their velocities.
   PetscErrorCode SetLinks(bool relist);

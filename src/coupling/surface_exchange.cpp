@@ -72,7 +72,9 @@ PetscErrorCode SurfaceExchange::Setup(MPI_Comm comm, const LatticeBox &box, Pets
 
 PetscErrorCode SurfaceExchange::Exchange() {
   PetscFunctionBeginUser;
+  const double t0 = MPI_Wtime();
   PetscCallMPI(MPI_Alltoall(send_count_.data(), 1, MPI_INT, recv_count_.data(), 1, MPI_INT, comm_));
+  wait_seconds_ += MPI_Wtime() - t0;
   send_displ_[0] = recv_displ_[0] = 0;
   for (int r = 1; r < size_; ++r) {
     send_displ_[r] = send_displ_[r - 1] + send_count_[r - 1];
@@ -116,6 +118,9 @@ PetscErrorCode SurfaceExchange::Route(const SourceSurface &mine, bool whole_bodi
     for (int a = 0; a < 3; ++a) {
       const double r0 = regions_[6 * r + a], r1 = regions_[6 * r + 3 + a];
       if (box_.periodic[a]) {
+        // A box within [r0, r1] meets it unshifted (the image test below accepts it too); others
+        // need the images.
+        if (l[a] >= r0 && h[a] <= r1) continue;
         const double L = static_cast<double>(box_.n[a]);
         if (std::ceil((r0 - h[a]) / L) > std::floor((r1 - l[a]) / L)) return false;
       } else if (h[a] < r0 || l[a] > r1) {
@@ -388,22 +393,29 @@ PetscErrorCode SurfaceExchange::ReturnForces(const std::vector<Vec3> &force, std
   }
   PetscCall(Exchange());
   // Summed in rank order, then by id: the same order whatever the partition of the senders (a
-  // stable sort by id keeps the arrival order among the copies of one id).
+  // stable sort by id keeps the arrival order among the copies of one id). The order is kept while
+  // the same ids arrive in the same order (the usual step).
   const size_t nrecv = recv_.size() / kForceDoubles;
-  std::vector<std::pair<PetscInt, size_t>> order(nrecv);
-  for (size_t m = 0; m < nrecv; ++m) order[m] = {static_cast<PetscInt>(recv_[kForceDoubles * m]), m};
-  std::stable_sort(
-      order.begin(), order.end(),
-      [](const std::pair<PetscInt, size_t> &a, const std::pair<PetscInt, size_t> &b) { return a.first < b.first; });
-  ids->clear();
-  forces->clear();
-  for (const auto &[g, m] : order) {
-    if (ids->empty() || ids->back() != g) {
-      ids->push_back(g);
-      forces->push_back({0, 0, 0});
+  bool same = nrecv == return_arrival_.size();
+  for (size_t m = 0; m < nrecv && same; ++m) same = static_cast<PetscInt>(recv_[kForceDoubles * m]) == return_arrival_[m];
+  if (!same) {
+    return_arrival_.resize(nrecv);
+    for (size_t m = 0; m < nrecv; ++m) return_arrival_[m] = static_cast<PetscInt>(recv_[kForceDoubles * m]);
+    return_order_.resize(nrecv);
+    std::iota(return_order_.begin(), return_order_.end(), size_t{0});
+    std::stable_sort(return_order_.begin(), return_order_.end(),
+                     [&](size_t a, size_t b) { return return_arrival_[a] < return_arrival_[b]; });
+    return_ids_.clear();
+    return_slot_.resize(nrecv);
+    for (size_t m : return_order_) {
+      if (return_ids_.empty() || return_ids_.back() != return_arrival_[m]) return_ids_.push_back(return_arrival_[m]);
+      return_slot_[m] = return_ids_.size() - 1;
     }
-    for (int a = 0; a < 3; ++a) forces->back()[a] += recv_[kForceDoubles * m + 1 + a];
   }
+  *ids = return_ids_;
+  forces->assign(return_ids_.size(), Vec3{0, 0, 0});
+  for (size_t m : return_order_)
+    for (int a = 0; a < 3; ++a) (*forces)[return_slot_[m]][a] += recv_[kForceDoubles * m + 1 + a];
   PetscFunctionReturn(0);
 }
 

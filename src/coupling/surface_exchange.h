@@ -59,6 +59,10 @@ class SurfaceExchange {
   PetscErrorCode ReturnForces(const std::vector<Vec3> &force, std::vector<PetscInt> *ids, std::vector<Vec3> *forces);
   // Triangles received in the last Route (a measure of the exchange volume).
   PetscInt ReceivedTriangles() const { return received_; }
+  // Seconds since Setup in the count all-to-all that opens every Route and ReturnForces: the first
+  // collective after the fluid or solid step, where a rank waits for the slowest (a few bytes; on
+  // one rank ~0).
+  double WaitSeconds() const { return wait_seconds_; }
 
  private:
   // What was last sent to one rank: indices into SourceSurface::tri and ::vertex, ascending.
@@ -97,6 +101,12 @@ class SurfaceExchange {
   std::vector<std::array<PetscInt, 3>> local_tri_;
   std::vector<PetscInt> local_body_;
   PetscInt received_ = 0;
+  double wait_seconds_ = 0;
+  // ReturnForces: the ids of the last forces received (in arrival order), the summation order (a
+  // stable sort by id), each arrival's output slot and the output ids; kept while the same ids
+  // arrive in the same order.
+  std::vector<PetscInt> return_arrival_, return_ids_;
+  std::vector<size_t> return_order_, return_slot_;
   // Message buffers and counts kept between calls (no allocation per step).
   std::vector<double> send_flat_, recv_;
   std::vector<int> send_count_, send_displ_, recv_count_, recv_displ_;

@@ -6,7 +6,8 @@
 // reference the same FE fibre solved statically under the simulated drag (the cantilever problem
 // loaded by the time-averaged coupling forces); tip_deflection_uniform_theory, Timoshenko's
 // uniform-load deflection for the simulated total drag (a channel's shear flow loads the tip more,
-// so it is a lower bound, not an equality); per-step timings of LB, coupling and FE.
+// so it is a lower bound, not an equality); per-step timings of LB, coupling and FE (the coupling's
+// work by stage, and apart from it the wait at its exchanges for the slowest rank).
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -157,19 +158,25 @@ class FibreInFlowScene : public Scene {
     // The coupling's cost by stage, ms per LB step (max over ranks), beside the LB and FE times.
     coupling::CouplingSeconds stages;
     PetscCall(coupled.Coupling().StageSeconds(&stages));
+    // The coupling's work is every stage but Wait, the time a rank spends in the exchanges' first
+    // collective waiting for the slowest rank's fluid or solid step (zero on one rank).
     nlohmann::json split;
     std::string line;
+    double work_ms = 0, wait_ms = 0;
     for (int i = 0; i < coupling::kCouplingStages; ++i) {
       const double ms = 1e3 * (stages[i] - stages0[i]) / (nfe * k);
-      const char *name = coupling::CouplingStageName(static_cast<coupling::CouplingStage>(i));
+      const auto stage = static_cast<coupling::CouplingStage>(i);
+      const char *name = coupling::CouplingStageName(stage);
       split[name] = ms;
+      (stage == coupling::CouplingStage::Wait ? wait_ms : work_ms) += ms;
+      if (stage == coupling::CouplingStage::Wait) continue;
       char item[64];
       std::snprintf(item, sizeof item, " %s %.3f", name, ms);
       line += item;
     }
     ctx.summary.Extra("coupling_stage_ms_per_step", split);
-    PetscCall(PetscPrintf(ctx.comm, "  ms per LB step: LB %.3f, FE %.3f, coupling %.3f =%s\n", 1e3 * per_step[0],
-                          1e3 * per_step[2], 1e3 * per_step[1], line.c_str()));
+    PetscCall(PetscPrintf(ctx.comm, "  ms per LB step: LB %.3f, FE %.3f, coupling %.3f =%s; wait %.3f\n",
+                          1e3 * per_step[0], 1e3 * per_step[2], work_ms, line.c_str(), wait_ms));
     tip /= samples;
     drag /= samples;
     // 5. References: the static FE fibre under the averaged coupling forces; Timoshenko, uniform load.
@@ -188,9 +195,10 @@ class FibreInFlowScene : public Scene {
     ctx.summary.Figure("tip_deflection_uniform_theory", fem::TimoshenkoUniformDeflection(beam, drag / length_));
     ctx.summary.Figure("drag", drag);
     ctx.summary.Figure("time_lb_per_step_s", per_step[0]);
-    ctx.summary.Figure("time_coupling_per_step_s", per_step[1]);
+    ctx.summary.Figure("time_coupling_per_step_s", 1e-3 * work_ms);
+    ctx.summary.Figure("time_coupling_wait_per_step_s", 1e-3 * wait_ms);
     ctx.summary.Figure("time_fe_per_step_s", per_step[2]);
-    ctx.summary.Figure("coupling_over_lb", per_step[1] / per_step[0]);
+    ctx.summary.Figure("coupling_over_lb", 1e-3 * work_ms / per_step[0]);
     ctx.summary.Derived("links", (long long)coupled.Coupling().Counters().links);
     ctx.summary.Derived("link_collections", (long long)coupled.Coupling().Lattice().LinkCollections());
     ctx.summary.Derived("layout_builds", (long long)coupled.Coupling().Lattice().LayoutBuilds());
