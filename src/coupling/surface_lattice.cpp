@@ -11,6 +11,16 @@ const int kVelocity[kQ][3] = {{0, 0, 0},  {1, 0, 0},   {-1, 0, 0},  {0, 1, 0},  
 const int kOpposite[kQ] = {0, 2, 1, 4, 3, 6, 5, 8, 7, 10, 9, 12, 11, 14, 13, 16, 15, 18, 17};
 
 namespace {
+// std::ceil / std::floor as integers, inline (without SSE4.1 the library calls cost more than the
+// rest of a per-triangle loop); exact for |x| < 2^62.
+inline int64_t CeilToInt(double x) {
+  const auto i = static_cast<int64_t>(x);  // truncates towards zero
+  return i + (static_cast<double>(i) < x);
+}
+inline int64_t FloorToInt(double x) {
+  const auto i = static_cast<int64_t>(x);
+  return i - (static_cast<double>(i) > x);
+}
 
 // Crossings closer than this to a link's end (in link lengths) still count as on the link: they come
 // from nodes lying on the surface to rounding.
@@ -357,6 +367,32 @@ void SurfaceLattice::ImageRange(const Vec3 &lo, const Vec3 &hi, PetscInt mlo[3],
   }
 }
 
+bool SurfaceLattice::SameImages(const Vec3 &lo, const Vec3 &hi, const std::array<PetscInt, 6> &m) const {
+  // Periodic axes: ceil((rlo - hi) / L) = mlo and floor((rhi - lo) / L) = mhi are certain when the
+  // numerators lie inside the integer's interval by a margin far above the quotient's rounding;
+  // near an end (rare) the range is computed as ImageRange does.
+  bool certain = true;
+  for (int a = 0; a < 3 && certain; ++a) {
+    if (!box_.periodic[a]) continue;
+    const double rlo = origin_[a] - 1.0, rhi = origin_[a] + dim_[a] + 1.0;
+    const double L = static_cast<double>(box_.n[a]), e = 1e-9 * L;
+    const double x = rlo - hi[a], y = rhi - lo[a];
+    const double mlo = static_cast<double>(m[a]), mhi = static_cast<double>(m[3 + a]);
+    certain = x > (mlo - 1) * L + e && x <= mlo * L - e && y >= mhi * L + e && y < (mhi + 1) * L - e;
+  }
+  if (certain) {
+    for (int a = 0; a < 3; ++a) {
+      if (box_.periodic[a]) continue;
+      const double rlo = origin_[a] - 1.0, rhi = origin_[a] + dim_[a] + 1.0;
+      if (m[3 + a] != ((hi[a] >= rlo && lo[a] <= rhi) ? 0 : -1)) return false;
+    }
+    return true;
+  }
+  std::array<PetscInt, 6> now;
+  ImageRange(lo, hi, now.data(), now.data() + 3);
+  return now == m;
+}
+
 bool SurfaceLattice::PlaceAgain(const TriangleSurface &s, bool *holds) {
   const size_t nt = s.tri.size();
   if (placed_tri_.size() != nt || s.tri != placed_tri_ || s.body != placed_body_ || layout_.size() != placed_.size())
@@ -376,9 +412,7 @@ bool SurfaceLattice::PlaceAgain(const TriangleSurface &s, bool *holds) {
       lo[a] = std::min({x0[a], x1[a], x2[a]});
       hi[a] = std::max({x0[a], x1[a], x2[a]});
     }
-    std::array<PetscInt, 6> m;
-    ImageRange(lo, hi, m.data(), m.data() + 3);
-    if (m != place_images_[t]) return false;
+    if (!SameImages(lo, hi, place_images_[t])) return false;
     const size_t end = t + 1 < nt ? static_cast<size_t>(place_first_[t + 1]) : np;
     for (size_t i = static_cast<size_t>(place_first_[t]); i < end; ++i) {
       Placed &pl = placed_[i];
@@ -1047,8 +1081,8 @@ void SurfaceLattice::MarkSwept(double motion) {
     PetscInt lo[3], hi[3];
     bool empty = false;
     for (int a = 0; a < 3; ++a) {
-      lo[a] = std::max<PetscInt>(0, static_cast<PetscInt>(std::ceil(pl.lo[a] - reach - origin_[a] - 0.5)));
-      hi[a] = std::min<PetscInt>(dim_[a] - 1, static_cast<PetscInt>(std::floor(pl.hi[a] + reach - origin_[a] - 0.5)));
+      lo[a] = std::max<PetscInt>(0, static_cast<PetscInt>(CeilToInt(pl.lo[a] - reach - origin_[a] - 0.5)));
+      hi[a] = std::min<PetscInt>(dim_[a] - 1, static_cast<PetscInt>(FloorToInt(pl.hi[a] + reach - origin_[a] - 0.5)));
       empty |= lo[a] > hi[a];
     }
     if (empty) continue;

@@ -186,6 +186,8 @@ class SurfaceLattice {
   // with the same periodic images: moves the placed triangles in place. False (nothing decided) when
   // the triangles or an image changed; then *holds is whether the layout still covers them.
   bool PlaceAgain(const TriangleSurface &s, bool *holds);
+  // Whether a box [lo, hi] has the image range m (ImageRange's mlo then mhi), mostly without dividing.
+  bool SameImages(const Vec3 &lo, const Vec3 &hi, const std::array<PetscInt, 6> &m) const;
   // Bounding box, normal and plane offset of a placed triangle at its current position.
   static void SetGeometry(Placed *pl);
   // ... of every placed triangle.

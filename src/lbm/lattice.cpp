@@ -389,8 +389,9 @@ void LatticeFluid::BounceBack() {
   for (std::size_t m = 0; m < moving_.size(); ++m) {
     const auto &L = moving_[m];
     const double fb = Post(L.dir, L.src);
-    Incoming(Opposite(L.dir), L.src) = fb - L.correction;
-    moving_momentum_[m] = 2 * fb - L.correction;
+    const double correction = WallCorrection(L.dir, moving_cu_[m]);
+    Incoming(Opposite(L.dir), L.src) = fb - correction;
+    moving_momentum_[m] = 2 * fb - correction;
   }
 }
 
@@ -583,6 +584,8 @@ PetscErrorCode LatticeFluid::SetMovingLinks(const std::vector<CutLink> &links) {
   PetscFunctionBeginUser;
   moving_.clear();
   moving_.reserve(links.size());
+  moving_cu_.clear();
+  moving_cu_.reserve(links.size());
   for (const auto &L : links) {
     PetscCheck(Owns(L.node[0], L.node[1], L.node[2]), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
                "Moving link at node (%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT
@@ -592,7 +595,8 @@ PetscErrorCode LatticeFluid::SetMovingLinks(const std::vector<CutLink> &links) {
                "Moving link direction %d: need 1..18 (D3Q19 index, d3q19.h)", L.dir);
     const std::int64_t src = Local(L.node[0], L.node[1], L.node[2]);
     const auto &c = kC[L.dir];
-    moving_.push_back({src, L.dir, WallCorrection(L.dir, c[0] * L.u_wall[0] + c[1] * L.u_wall[1] + c[2] * L.u_wall[2])});
+    moving_.push_back({src, L.dir});
+    moving_cu_.push_back(c[0] * L.u_wall[0] + c[1] * L.u_wall[1] + c[2] * L.u_wall[2]);
   }
   moving_momentum_.assign(moving_.size(), 0.0);
   hook_used_ = true;
@@ -605,7 +609,7 @@ PetscErrorCode LatticeFluid::SetMovingLinkWallSpeeds(const std::vector<double> &
              "SetMovingLinkWallSpeeds: %zu wall speeds for the %zu links of the last SetMovingLinks; call "
              "SetMovingLinks when the links change",
              c_dot_u.size(), moving_.size());
-  for (std::size_t m = 0; m < moving_.size(); ++m) moving_[m].correction = WallCorrection(moving_[m].dir, c_dot_u[m]);
+  std::copy(c_dot_u.begin(), c_dot_u.end(), moving_cu_.begin());
   PetscFunctionReturn(0);
 }
 
@@ -851,7 +855,7 @@ PetscErrorCode LatticeFluid::WriteFields(StructuredFieldWriter &writer, PetscInt
 
 std::size_t LatticeFluid::MemoryBytes() const {
   return kQ * stride_ * sizeof(double) + type_.size() + body_.size() * sizeof(int) +
-         links_.size() * sizeof(StaticLink) + runs_.size() * sizeof(FluidRun) + moving_.size() * sizeof(MovingLink);
+         links_.size() * sizeof(StaticLink) + runs_.size() * sizeof(FluidRun) + moving_.size() * (sizeof(MovingLink) + 2 * sizeof(double));
 }
 
 }  // namespace lbfe::lbm

@@ -169,7 +169,6 @@ class LatticeFluid {
   struct MovingLink {
     std::int64_t src;
     int dir;
-    double correction;  // 2 w_b ρ₀ (c_b·u_b)/c_s²
   };
   std::int64_t Local(PetscInt i, PetscInt j, PetscInt k) const {
     return (i - start_[0] + 1) + sx_ * ((j - start_[1] + 1) + sy_ * (std::int64_t)(k - start_[2] + 1));
@@ -216,6 +215,7 @@ class LatticeFluid {
   std::vector<FluidRun> runs_;
   std::vector<StaticLink> links_;
   std::vector<MovingLink> moving_;
+  std::vector<double> moving_cu_;  // c_b·u_b per moving link (the wall term is wall_factor_[b] times it)
   std::vector<double> moving_momentum_;
   int nbodies_ = 0;
   std::vector<double> body_ft_;             // per body: F (3) and Σ r × F about the origin (3)
