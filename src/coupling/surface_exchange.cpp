@@ -303,8 +303,12 @@ PetscErrorCode SurfaceExchange::Route(const SourceSurface &mine, bool whole_bodi
     local->x[j] = {xv[0], xv[1], xv[2]};
     local->v[j] = {xv[3], xv[4], xv[5]};
   }
-  local->tri = local_tri_;
-  local->body = local_body_;
+  // The connectivity of last time: copied only into a surface that does not hold it already.
+  if (local->topology != topology_ || local->tri.size() != local_tri_.size()) {
+    local->tri = local_tri_;
+    local->body = local_body_;
+    local->topology = topology_;
+  }
   PetscFunctionReturn(0);
 }
 
@@ -364,6 +368,10 @@ PetscErrorCode SurfaceExchange::Merge(TriangleSurface *local) {
   received_ = static_cast<PetscInt>(tris.size());
   local->tri = local_tri_;
   local->body = local_body_;
+  // A new number for every merged connectivity (unique over all exchanges of the process).
+  static uint64_t next_topology = 0;
+  topology_ = ++next_topology;
+  local->topology = topology_;
   PetscFunctionReturn(0);
 }
 

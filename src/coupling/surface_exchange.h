@@ -102,6 +102,7 @@ class SurfaceExchange {
   std::vector<PetscInt> local_body_;
   PetscInt received_ = 0;
   double wait_seconds_ = 0;
+  uint64_t topology_ = 0;  // the number of the last merged connectivity (TriangleSurface::topology)
   // ReturnForces: the ids of the last forces received (in arrival order), the summation order (a
   // stable sort by id), each arrival's output slot and the output ids; kept while the same ids
   // arrive in the same order.

@@ -348,6 +348,7 @@ PetscErrorCode SurfaceLattice::Place(const TriangleSurface &s, bool whole_bodies
     // What PlaceAgain needs to recognise the same triangles.
     placed_tri_ = s.tri;
     placed_body_ = s.body;
+    placed_topology_ = s.topology;
   }
   PetscFunctionReturn(0);
 }
@@ -395,11 +396,14 @@ bool SurfaceLattice::SameImages(const Vec3 &lo, const Vec3 &hi, const std::array
 
 bool SurfaceLattice::PlaceAgain(const TriangleSurface &s, bool *holds) {
   const size_t nt = s.tri.size();
-  if (placed_tri_.size() != nt || s.tri != placed_tri_ || s.body != placed_body_ || layout_.size() != placed_.size())
-    return false;
-  for (const auto &t : s.tri)
-    for (int k = 0; k < 3; ++k)
-      if (t[k] < 0 || static_cast<size_t>(t[k]) >= s.x.size()) return false;  // Place reports it
+  if (placed_tri_.size() != nt || s.body.size() != nt || layout_.size() != placed_.size()) return false;
+  // The same numbered connectivity needs no comparison (nor a range check: Place checked it).
+  if (s.topology == 0 || s.topology != placed_topology_) {
+    if (s.tri != placed_tri_ || s.body != placed_body_) return false;
+    for (const auto &t : s.tri)
+      for (int k = 0; k < 3; ++k)
+        if (t[k] < 0 || static_cast<size_t>(t[k]) >= s.x.size()) return false;  // Place reports it
+  }
   // The same triangles, each with the same images: the same placed sequence as the last Place, which
   // is the layout's (every Update ends with the layout matching it). Positions, geometry and the
   // layout test in one pass.

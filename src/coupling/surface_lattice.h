@@ -60,6 +60,10 @@ struct TriangleSurface {
   std::vector<Vec3> v;                       // vertex velocities (lattice units per step)
   std::vector<std::array<PetscInt, 3>> tri;  // vertex indices (orientation not required)
   std::vector<PetscInt> body;                // body id >= 0 per triangle; each body's surface is closed
+  // A number that changes whenever tri or body change, so that a consumer can tell they did not
+  // without comparing them; 0 (the default, for surfaces built by hand): unknown, compare.
+  // SurfaceExchange::Route numbers every connectivity it produces.
+  uint64_t topology = 0;
 };
 
 // The lattice and the part of it this rank owns.
@@ -250,6 +254,7 @@ class SurfaceLattice {
   // placed_ (its images follow it) and its image range (mlo, mhi).
   std::vector<std::array<PetscInt, 3>> placed_tri_;
   std::vector<PetscInt> placed_body_, place_first_;
+  uint64_t placed_topology_ = 0;
   std::vector<std::array<PetscInt, 6>> place_images_;
   // Placed triangles per voxel: bin_items_[bin_begin_[r] .. bin_begin_[r] + bin_count_[r]); only the
   // voxels in bin_touched_ are non-empty (reset one by one, so binning costs O(triangles)).
