@@ -223,10 +223,13 @@ PetscErrorCode LatticeCoupling::Move(const SourceSurface &mine) {
   }
   PetscCall(lattice_.Update(local_, any_new ? 0.5 : counters_.max_motion));
   links_stale_ = links_stale_ || lattice_.LinkListChanged();
-  if (lattice_.LinkListChanged())
-    transfer_.Assign(lattice_.Links());
-  else
-    transfer_.Update(lattice_.Links(), lattice_.ReEvaluated());
+  {
+    StageTimer timer(seconds_, CouplingStage::Links);  // (the lattice times its own part)
+    if (lattice_.LinkListChanged())
+      transfer_.Assign(lattice_.Links());
+    else
+      transfer_.Update(lattice_.Links(), lattice_.ReEvaluated());
+  }
   t0 = MPI_Wtime();
   // 3. Covered nodes give their momentum to the solid; uncovered ones start at f^eq(rho_bar, u_s) and
   // take rho_bar u_s from it (REFERENCES §1).

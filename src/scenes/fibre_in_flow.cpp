@@ -175,6 +175,8 @@ class FibreInFlowScene : public Scene {
       line += item;
     }
     ctx.summary.Extra("coupling_stage_ms_per_step", split);
+    // The module timer of the coupling (this rank; work and wait together), beside the stage sum.
+    ctx.summary.Extra("coupling_module_ms_per_step", 1e3 * per_step[1]);
     PetscCall(PetscPrintf(ctx.comm, "  ms per LB step: LB %.3f, FE %.3f, coupling %.3f =%s; wait %.3f\n",
                           1e3 * per_step[0], 1e3 * per_step[2], work_ms, line.c_str(), wait_ms));
     tip /= samples;
