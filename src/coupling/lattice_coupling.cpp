@@ -31,8 +31,9 @@ class StageTimer {
 }  // namespace
 
 const char *CouplingStageName(CouplingStage s) {
-  static const char *names[kCouplingStages] = {"source", "motion",  "route",     "place",       "classify",     "links",
-                                               "cover",  "uncover", "set_links", "link_forces", "return_forces", "wait"};
+  static const char *names[kCouplingStages] = {"source",    "motion",      "route",         "place",
+                                               "classify",  "links",       "cover",         "uncover",
+                                               "set_links", "link_forces", "return_forces", "wait"};
   return names[static_cast<int>(s)];
 }
 

@@ -110,7 +110,7 @@ class LatticeCoupling {
   SurfaceExchange exchange_;
   TriangleSurface local_;
   std::vector<Vec3> vertex_force_;  // accumulated impulse per local vertex
-  LinkTransfer transfer_;  // the links' compact copies for the per-step transfer
+  LinkTransfer transfer_;           // the links' compact copies for the per-step transfer
   // Per-step buffers, kept so that a step allocates nothing: c_b.u_b per link, the links as the
   // fluid takes them.
   std::vector<double> wall_speed_;

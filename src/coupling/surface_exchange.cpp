@@ -405,7 +405,8 @@ PetscErrorCode SurfaceExchange::ReturnForces(const std::vector<Vec3> &force, std
   // the same ids arrive in the same order (the usual step).
   const size_t nrecv = recv_.size() / kForceDoubles;
   bool same = nrecv == return_arrival_.size();
-  for (size_t m = 0; m < nrecv && same; ++m) same = static_cast<PetscInt>(recv_[kForceDoubles * m]) == return_arrival_[m];
+  for (size_t m = 0; m < nrecv && same; ++m)
+    same = static_cast<PetscInt>(recv_[kForceDoubles * m]) == return_arrival_[m];
   if (!same) {
     return_arrival_.resize(nrecv);
     for (size_t m = 0; m < nrecv; ++m) return_arrival_[m] = static_cast<PetscInt>(recv_[kForceDoubles * m]);

@@ -32,10 +32,11 @@
 // cross are from the link; while the surface has moved less than that since, only the crossed
 // triangle is tested again, and while that triangle's vertices have moved less than the link
 // tolerance since the crossing was computed, not even that (the crossing is kept; see
-// SetLinkTolerance for the error this admits; ReEvaluated lists the links that were not kept). With tolerance 0 every link is re-intersected every
-// Update and the result is that of a fresh Build, bit for bit. Which links exist never depends on the
-// tolerance. The lattice does not use q yet (moving links are half-way bounce-back), but it costs
-// nothing beyond the weights and stays available to output and diagnostics.
+// SetLinkTolerance for the error this admits; ReEvaluated lists the links that were not kept).
+// With tolerance 0 every link is re-intersected every Update and the result is that of a fresh
+// Build, bit for bit. Which links exist never depends on the tolerance. The lattice does not use q
+// yet (moving links are half-way bounce-back), but it costs nothing beyond the weights and stays
+// available to output and diagnostics.
 #pragma once
 
 #include <petscsys.h>

@@ -109,8 +109,8 @@ void LinkTransfer::WallSpeeds(const TriangleSurface &s, std::vector<double> *c_d
   }
 }
 
-void LinkTransfer::SpreadMomenta(const TriangleSurface &s, const std::vector<double> &momentum,
-                                 const double offset[kQ], std::vector<Vec3> *vertex_force, Vec3 *total) const {
+void LinkTransfer::SpreadMomenta(const TriangleSurface &s, const std::vector<double> &momentum, const double offset[kQ],
+                                 std::vector<Vec3> *vertex_force, Vec3 *total) const {
   Vec3 *vf = vertex_force->data();
   const double *__restrict m = momentum.data();
   double sum[3] = {0, 0, 0};

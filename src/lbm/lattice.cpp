@@ -855,7 +855,8 @@ PetscErrorCode LatticeFluid::WriteFields(StructuredFieldWriter &writer, PetscInt
 
 std::size_t LatticeFluid::MemoryBytes() const {
   return kQ * stride_ * sizeof(double) + type_.size() + body_.size() * sizeof(int) +
-         links_.size() * sizeof(StaticLink) + runs_.size() * sizeof(FluidRun) + moving_.size() * (sizeof(MovingLink) + 2 * sizeof(double));
+         links_.size() * sizeof(StaticLink) + runs_.size() * sizeof(FluidRun) +
+         moving_.size() * (sizeof(MovingLink) + 2 * sizeof(double));
 }
 
 }  // namespace lbfe::lbm
