@@ -189,22 +189,21 @@ PetscErrorCode LatticeCoupling::Move(const SourceSurface &mine) {
   // The swept-node band of the lattice update needs a bound on every vertex's motion; a vertex new
   // to some rank's list has none, and then the update takes the largest motion it allows.
   // (Whether any rank has new vertices goes in the motion check's collective.)
+  // Compared: the vertices this rank held last time too (all of them, as a rule).
   const int new_vertices = mine.vertex != previous_ids_;
   int any_new = new_vertices;
-  if (!new_vertices) {
-    PetscCall(
-        CheckSurfaceMotion(fluid_->Comm(), previous_x_, mine.x, params_.max_motion, &counters_.max_motion, &any_new));
-  } else {
-    std::vector<Vec3> before, after;
+  std::vector<Vec3> kept_before, kept_after;
+  if (new_vertices)
     for (size_t j = 0; j < mine.vertex.size(); ++j) {
       auto it = std::lower_bound(previous_ids_.begin(), previous_ids_.end(), mine.vertex[j]);
       if (it == previous_ids_.end() || *it != mine.vertex[j]) continue;
-      before.push_back(previous_x_[it - previous_ids_.begin()]);
-      after.push_back(mine.x[j]);
+      kept_before.push_back(previous_x_[it - previous_ids_.begin()]);
+      kept_after.push_back(mine.x[j]);
     }
-    PetscCall(CheckSurfaceMotion(fluid_->Comm(), before, after, params_.max_motion, &counters_.max_motion, &any_new));
-    previous_ids_ = mine.vertex;
-  }
+  PetscCall(CheckSurfaceMotion(fluid_->Comm(), new_vertices ? kept_before : previous_x_,
+                               new_vertices ? kept_after : mine.x, params_.max_motion, &counters_.max_motion,
+                               &any_new));
+  if (new_vertices) previous_ids_ = mine.vertex;
   previous_x_ = mine.x;
   double t1 = MPI_Wtime();
   seconds_[static_cast<int>(CouplingStage::Motion)] += t1 - t0;

@@ -21,6 +21,14 @@ inline int64_t FloorToInt(double x) {
   const auto i = static_cast<int64_t>(x);
   return i - (static_cast<double>(i) > x);
 }
+// Bounding box of triangle t of s.
+void TriangleBounds(const TriangleSurface &s, size_t t, Vec3 *lo, Vec3 *hi) {
+  const Vec3 &x0 = s.x[s.tri[t][0]], &x1 = s.x[s.tri[t][1]], &x2 = s.x[s.tri[t][2]];
+  for (int a = 0; a < 3; ++a) {
+    (*lo)[a] = std::min({x0[a], x1[a], x2[a]});
+    (*hi)[a] = std::max({x0[a], x1[a], x2[a]});
+  }
+}
 
 // Crossings closer than this to a link's end (in link lengths) still count as on the link: they come
 // from nodes lying on the surface to rounding.
@@ -273,24 +281,9 @@ PetscErrorCode SurfaceLattice::Place(const TriangleSurface &s, bool whole_bodies
   placed_body_.clear();
   place_first_.assign(nt, 0);
   place_images_.resize(nt);
-  auto bounds = [&](PetscInt t, Vec3 *lo, Vec3 *hi) {
-    for (int a = 0; a < 3; ++a) {
-      (*lo)[a] = PETSC_MAX_REAL;
-      (*hi)[a] = PETSC_MIN_REAL;
-    }
-    for (int k = 0; k < 3; ++k) {
-      const Vec3 &x = s.x[s.tri[t][k]];
-      for (int a = 0; a < 3; ++a) {
-        (*lo)[a] = std::min((*lo)[a], x[a]);
-        (*hi)[a] = std::max((*hi)[a], x[a]);
-      }
-    }
-  };
-  // Periodic images m * n along each axis whose box [lo, hi] + shift meets the region.
-  auto images = [&](const Vec3 &lo, const Vec3 &hi, std::vector<Vec3> *shifts) {
+  // The shifts m * n of the periodic images in the range (mlo, mhi) (ImageRange).
+  auto images = [&](const PetscInt mlo[3], const PetscInt mhi[3], std::vector<Vec3> *shifts) {
     shifts->clear();
-    PetscInt mlo[3], mhi[3];
-    ImageRange(lo, hi, mlo, mhi);
     for (PetscInt mz = mlo[2]; mz <= mhi[2]; ++mz)
       for (PetscInt my = mlo[1]; my <= mhi[1]; ++my)
         for (PetscInt mx = mlo[0]; mx <= mhi[0]; ++mx)
@@ -326,7 +319,7 @@ PetscErrorCode SurfaceLattice::Place(const TriangleSurface &s, bool whole_bodies
         bhi(nb, Vec3{PETSC_MIN_REAL, PETSC_MIN_REAL, PETSC_MIN_REAL});
     for (size_t t = 0; t < nt; ++t) {
       Vec3 lo, hi;
-      bounds(t, &lo, &hi);
+      TriangleBounds(s, t, &lo, &hi);
       for (int a = 0; a < 3; ++a) {
         blo[s.body[t]][a] = std::min(blo[s.body[t]][a], lo[a]);
         bhi[s.body[t]][a] = std::max(bhi[s.body[t]][a], hi[a]);
@@ -334,15 +327,20 @@ PetscErrorCode SurfaceLattice::Place(const TriangleSurface &s, bool whole_bodies
     }
     std::vector<std::vector<Vec3>> body_shifts(nb);
     for (PetscInt b = 0; b < nb; ++b)
-      if (blo[b][0] <= bhi[b][0]) images(blo[b], bhi[b], &body_shifts[b]);
+      if (blo[b][0] <= bhi[b][0]) {
+        PetscInt mlo[3], mhi[3];
+        ImageRange(blo[b], bhi[b], mlo, mhi);
+        images(mlo, mhi, &body_shifts[b]);
+      }
     for (size_t t = 0; t < nt; ++t) place(t, body_shifts[s.body[t]]);
   } else {
     for (size_t t = 0; t < nt; ++t) {
       Vec3 lo, hi;
-      bounds(t, &lo, &hi);
-      ImageRange(lo, hi, place_images_[t].data(), place_images_[t].data() + 3);
+      TriangleBounds(s, t, &lo, &hi);
+      PetscInt *m = place_images_[t].data();
+      ImageRange(lo, hi, m, m + 3);
       place_first_[t] = static_cast<PetscInt>(placed_.size());
-      images(lo, hi, &shifts);
+      images(m, m + 3, &shifts);
       place(t, shifts);
     }
     // What PlaceAgain needs to recognise the same triangles.
@@ -353,45 +351,40 @@ PetscErrorCode SurfaceLattice::Place(const TriangleSurface &s, bool whole_bodies
   PetscFunctionReturn(0);
 }
 
-void SurfaceLattice::ImageRange(const Vec3 &lo, const Vec3 &hi, PetscInt mlo[3], PetscInt mhi[3]) const {
+void SurfaceLattice::AxisImageRange(int a, double lo, double hi, PetscInt *mlo, PetscInt *mhi) const {
   // Region of interest in coordinates: the region's nodes plus one spacing (a link's reach).
-  for (int a = 0; a < 3; ++a) {
-    const double rlo = origin_[a] - 1.0, rhi = origin_[a] + dim_[a] + 1.0;
-    if (box_.periodic[a]) {
-      const double L = static_cast<double>(box_.n[a]);
-      mlo[a] = static_cast<PetscInt>(std::ceil((rlo - hi[a]) / L));
-      mhi[a] = static_cast<PetscInt>(std::floor((rhi - lo[a]) / L));
-    } else {
-      mlo[a] = 0;
-      mhi[a] = (hi[a] >= rlo && lo[a] <= rhi) ? 0 : -1;
-    }
+  const double rlo = origin_[a] - 1.0, rhi = origin_[a] + dim_[a] + 1.0;
+  if (box_.periodic[a]) {
+    const double L = static_cast<double>(box_.n[a]);
+    *mlo = static_cast<PetscInt>(std::ceil((rlo - hi) / L));
+    *mhi = static_cast<PetscInt>(std::floor((rhi - lo) / L));
+  } else {
+    *mlo = 0;
+    *mhi = (hi >= rlo && lo <= rhi) ? 0 : -1;
   }
 }
 
+void SurfaceLattice::ImageRange(const Vec3 &lo, const Vec3 &hi, PetscInt mlo[3], PetscInt mhi[3]) const {
+  for (int a = 0; a < 3; ++a) AxisImageRange(a, lo[a], hi[a], &mlo[a], &mhi[a]);
+}
+
 bool SurfaceLattice::SameImages(const Vec3 &lo, const Vec3 &hi, const std::array<PetscInt, 6> &m) const {
-  // Periodic axes: ceil((rlo - hi) / L) = mlo and floor((rhi - lo) / L) = mhi are certain when the
-  // numerators lie inside the integer's interval by a margin far above the quotient's rounding;
-  // near an end (rare) the range is computed as ImageRange does.
-  bool certain = true;
-  for (int a = 0; a < 3 && certain; ++a) {
-    if (!box_.periodic[a]) continue;
-    const double rlo = origin_[a] - 1.0, rhi = origin_[a] + dim_[a] + 1.0;
-    const double L = static_cast<double>(box_.n[a]), e = 1e-9 * L;
-    const double x = rlo - hi[a], y = rhi - lo[a];
-    const double mlo = static_cast<double>(m[a]), mhi = static_cast<double>(m[3 + a]);
-    certain = x > (mlo - 1) * L + e && x <= mlo * L - e && y >= mhi * L + e && y < (mhi + 1) * L - e;
-  }
-  if (certain) {
-    for (int a = 0; a < 3; ++a) {
-      if (box_.periodic[a]) continue;
+  for (int a = 0; a < 3; ++a) {
+    if (box_.periodic[a]) {
+      // ceil((rlo - hi) / L) = mlo and floor((rhi - lo) / L) = mhi are certain when the numerators
+      // lie inside the integer's interval by a margin far above the quotient's rounding; near an
+      // end (rare) the range is computed.
       const double rlo = origin_[a] - 1.0, rhi = origin_[a] + dim_[a] + 1.0;
-      if (m[3 + a] != ((hi[a] >= rlo && lo[a] <= rhi) ? 0 : -1)) return false;
+      const double L = static_cast<double>(box_.n[a]), e = 1e-9 * L;
+      const double x = rlo - hi[a], y = rhi - lo[a];
+      const double mlo = static_cast<double>(m[a]), mhi = static_cast<double>(m[3 + a]);
+      if (x > (mlo - 1) * L + e && x <= mlo * L - e && y >= mhi * L + e && y < (mhi + 1) * L - e) continue;
     }
-    return true;
+    PetscInt mlo, mhi;
+    AxisImageRange(a, lo[a], hi[a], &mlo, &mhi);
+    if (mlo != m[a] || mhi != m[3 + a]) return false;
   }
-  std::array<PetscInt, 6> now;
-  ImageRange(lo, hi, now.data(), now.data() + 3);
-  return now == m;
+  return true;
 }
 
 bool SurfaceLattice::PlaceAgain(const TriangleSurface &s, bool *holds) {
@@ -412,10 +405,7 @@ bool SurfaceLattice::PlaceAgain(const TriangleSurface &s, bool *holds) {
   for (size_t t = 0; t < nt; ++t) {
     const Vec3 &x0 = s.x[s.tri[t][0]], &x1 = s.x[s.tri[t][1]], &x2 = s.x[s.tri[t][2]];
     Vec3 lo, hi;
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = std::min({x0[a], x1[a], x2[a]});
-      hi[a] = std::max({x0[a], x1[a], x2[a]});
-    }
+    TriangleBounds(s, t, &lo, &hi);
     if (!SameImages(lo, hi, place_images_[t])) return false;
     const size_t end = t + 1 < nt ? static_cast<size_t>(place_first_[t + 1]) : np;
     for (size_t i = static_cast<size_t>(place_first_[t]); i < end; ++i) {
@@ -426,9 +416,7 @@ bool SurfaceLattice::PlaceAgain(const TriangleSurface &s, bool *holds) {
         pl.p[2][a] = x2[a] + pl.shift[a];
       }
       SetGeometry(&pl);
-      const Placed &l = layout_[i];
-      for (int k = 0; k < 3; ++k)
-        for (int a = 0; a < 3; ++a) near_layout = near_layout && std::fabs(pl.p[k][a] - l.p[k][a]) <= kSlack;
+      near_layout = near_layout && WithinSlack(pl, layout_[i]);
     }
   }
   *holds = near_layout;
@@ -455,10 +443,7 @@ bool SurfaceLattice::LayoutHolds() const {
   if (placed_.size() != layout_.size()) return false;
   for (size_t t = 0; t < placed_.size(); ++t) {
     const Placed &pl = placed_[t];
-    if (pl.tri != layout_[t].tri || pl.shift != layout_[t].shift) return false;
-    for (int k = 0; k < 3; ++k)
-      for (int a = 0; a < 3; ++a)
-        if (std::fabs(pl.p[k][a] - layout_[t].p[k][a]) > kSlack) return false;
+    if (pl.tri != layout_[t].tri || pl.shift != layout_[t].shift || !WithinSlack(pl, layout_[t])) return false;
   }
   return true;
 }

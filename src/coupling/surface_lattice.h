@@ -42,6 +42,7 @@
 #include <petscsys.h>
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -185,8 +186,10 @@ class SurfaceLattice {
   static constexpr int32_t kFluid = -1, kUnknown = -2;
 
   PetscErrorCode Place(const TriangleSurface &s, bool whole_bodies);
-  // Periodic images [mlo, mhi] (in periods per axis) of a box that meet the region plus one spacing.
+  // Periodic images [mlo, mhi] (in periods per axis) of a box that meet the region plus one spacing;
+  // the same along one axis.
   void ImageRange(const Vec3 &lo, const Vec3 &hi, PetscInt mlo[3], PetscInt mhi[3]) const;
+  void AxisImageRange(int a, double lo, double hi, PetscInt *mlo, PetscInt *mhi) const;
   // The fast form of Place + Geometry + LayoutHolds for the same triangles as the last Place, each
   // with the same periodic images: moves the placed triangles in place. False (nothing decided) when
   // the triangles or an image changed; then *holds is whether the layout still covers them.
@@ -195,6 +198,13 @@ class SurfaceLattice {
   bool SameImages(const Vec3 &lo, const Vec3 &hi, const std::array<PetscInt, 6> &m) const;
   // Bounding box, normal and plane offset of a placed triangle at its current position.
   static void SetGeometry(Placed *pl);
+  // Every vertex of `a` within kSlack (per axis) of the same vertex of `b`.
+  static bool WithinSlack(const Placed &a, const Placed &b) {
+    for (int k = 0; k < 3; ++k)
+      for (int x = 0; x < 3; ++x)
+        if (std::fabs(a.p[k][x] - b.p[k][x]) > kSlack) return false;
+    return true;
+  }
   // ... of every placed triangle.
   void Geometry();
   // Whether the layout still covers the placed triangles: the same (triangle, image) sequence, each
