@@ -8,6 +8,7 @@
 #include <petscdmda.h>
 
 #include <cmath>
+#include <functional>
 #include <map>
 
 #include "coupling/surface_exchange.h"
@@ -69,11 +70,17 @@ class CouplingParallel : public ::testing::Test {
   // The triangles this rank "holds" in an FE partition unrelated to the lattice's: round robin, or
   // (by_body) body b on rank b % size.
   SourceSurface Mine(bool by_body = false) const {
+    return Holding([&](size_t t) {
+      const size_t owner = by_body ? static_cast<size_t>(global_.body[t]) : t * 7;
+      return static_cast<PetscMPIInt>(owner % size_) == rank_;
+    });
+  }
+  // The triangles t of the global surface with holds(t), and the vertices they use.
+  SourceSurface Holding(const std::function<bool(size_t)> &holds) const {
     SourceSurface m;
     std::vector<bool> used(global_.x.size(), false);
     for (size_t t = 0; t < global_.tri.size(); ++t) {
-      const size_t owner = by_body ? static_cast<size_t>(global_.body[t]) : t * 7;
-      if (static_cast<PetscMPIInt>(owner % size_) != rank_) continue;
+      if (!holds(t)) continue;
       m.tri.push_back(global_.tri[t]);
       m.body.push_back(global_.body[t]);
       for (PetscInt v : global_.tri[t]) used[v] = true;
@@ -337,26 +344,15 @@ TEST_F(CouplingParallel, WholeBodiesReachEveryRankTheirBodyReaches) {
   hi[ax] = 34;
   global_ = TriangleSurface{};
   AppendBox(lo, hi, 7, 0, &global_);
-  SourceSurface m;
-  std::vector<bool> used(global_.x.size(), false);
   PetscInt cap = 0;
-  for (size_t t = 0; t < global_.tri.size(); ++t) {
+  const SourceSurface m = Holding([&](size_t t) {
     double centroid = 0;
     for (PetscInt v : global_.tri[t]) centroid += global_.x[v][ax] / 3;
     const bool on_rank1 = centroid > 27;
     cap += on_rank1;
-    if (on_rank1 != (rank_ == 1)) continue;
-    m.tri.push_back(global_.tri[t]);
-    m.body.push_back(global_.body[t]);
-    for (PetscInt v : global_.tri[t]) used[v] = true;
-  }
+    return on_rank1 == (rank_ == 1);
+  });
   ASSERT_GT(cap, 0);
-  for (size_t j = 0; j < used.size(); ++j)
-    if (used[j]) {
-      m.vertex.push_back(static_cast<PetscInt>(j));
-      m.x.push_back(global_.x[j]);
-      m.v.push_back(global_.v[j]);
-    }
   SurfaceExchange ex;
   ASSERT_EQ(ex.Setup(PETSC_COMM_WORLD, box_, 4), 0);
   TriangleSurface local;

@@ -137,6 +137,15 @@ int ExpectStatesAndFlipsOfAFreshBuild(const SurfaceLattice &moving, const Surfac
   return static_cast<int>(got_cov.size() + got_unc.size());
 }
 
+// The sphere of the Update tests (radius 5.1 at (11.3, 11.9, 12.2)) built on `box` with the given
+// link tolerance (0: exact crossings, a fresh Build to the bit).
+void BuildTestSphere(const LatticeBox &box, double tolerance, TriangleSurface *s, SurfaceLattice *sl) {
+  lbfe::coupling::AppendIcosphere({11.3, 11.9, 12.2}, 5.1, 3, 0, s);
+  ASSERT_EQ(sl->Setup(box), 0);
+  ASSERT_EQ(sl->SetLinkTolerance(tolerance), 0);
+  ASSERT_EQ(sl->Build(*s), 0);
+}
+
 // Links that differ, to the bit, between two lists of equal length (in order).
 int MismatchedLinks(const std::vector<CutLink> &a, const std::vector<CutLink> &b) {
   int mismatched = 0;
@@ -338,11 +347,8 @@ TEST(CouplingSurfaceLattice, MovingSphereUpdatesLocallyAndFlipsExactlyTheSweptNo
   // uncovered nodes are exactly the difference between consecutive states.
   const LatticeBox box = WholeBox(24, true);
   TriangleSurface s;
-  lbfe::coupling::AppendIcosphere({11.3, 11.9, 12.2}, 5.1, 3, 0, &s);
   SurfaceLattice moving;
-  ASSERT_EQ(moving.Setup(box), 0);
-  ASSERT_EQ(moving.SetLinkTolerance(0), 0);  // exact crossings: a fresh Build to the bit
-  ASSERT_EQ(moving.Build(s), 0);
+  ASSERT_NO_FATAL_FAILURE(BuildTestSphere(box, 0, &s, &moving));
   const PetscInt total = 24 * 24 * 24;
   int covered = 0, uncovered = 0;
   for (int step = 1; step <= 8; ++step) {
@@ -387,12 +393,9 @@ TEST(CouplingSurfaceLattice, IncrementalUpdateEqualsAFreshBuildOnAMovingDeformin
   const PetscInt n = 24;
   for (const LatticeBox &box : WholeAndHalfBox(n)) {
     TriangleSurface s;
-    lbfe::coupling::AppendIcosphere({11.3, 11.9, 12.2}, 5.1, 3, 0, &s);
-    const std::vector<Vec3> x0 = s.x;
     SurfaceLattice moving;
-    ASSERT_EQ(moving.Setup(box), 0);
-    ASSERT_EQ(moving.SetLinkTolerance(0), 0);  // exact crossings: a fresh Build to the bit
-    ASSERT_EQ(moving.Build(s), 0);
+    ASSERT_NO_FATAL_FAILURE(BuildTestSphere(box, 0, &s, &moving));  // exact: a fresh Build to the bit
+    const std::vector<Vec3> x0 = s.x;
     const int steps = 40;
     for (int step = 1; step <= steps; ++step) {
       const double breathe = step <= 10 ? 1e-4 * std::sin(0.7 * step) : 0.0;
@@ -426,12 +429,9 @@ TEST(CouplingSurfaceLattice, CreepingSurfaceWithItsMotionBoundEqualsAFreshBuild)
   const PetscInt n = 24;
   for (const LatticeBox &box : WholeAndHalfBox(n)) {
     TriangleSurface s;
-    lbfe::coupling::AppendIcosphere({11.3, 11.9, 12.2}, 5.1, 3, 0, &s);
-    const std::vector<Vec3> x0 = s.x;
     SurfaceLattice moving;
-    ASSERT_EQ(moving.Setup(box), 0);
-    ASSERT_EQ(moving.SetLinkTolerance(0), 0);  // exact crossings: a fresh Build to the bit
-    ASSERT_EQ(moving.Build(s), 0);
+    ASSERT_NO_FATAL_FAILURE(BuildTestSphere(box, 0, &s, &moving));  // exact: a fresh Build to the bit
+    const std::vector<Vec3> x0 = s.x;
     const int steps = 60;
     size_t link_steps = 0;
     int flips = 0;
@@ -512,12 +512,9 @@ TEST(CouplingSurfaceLattice, KeptCrossingsStayWithinTheToleranceBound) {
   const PetscInt n = 24;
   for (const LatticeBox &box : WholeAndHalfBox(n)) {
     TriangleSurface s;
-    lbfe::coupling::AppendIcosphere({11.3, 11.9, 12.2}, 5.1, 3, 0, &s);
-    const std::vector<Vec3> x0 = s.x;
     SurfaceLattice moving;
-    ASSERT_EQ(moving.Setup(box), 0);
-    ASSERT_EQ(moving.SetLinkTolerance(tol), 0);
-    ASSERT_EQ(moving.Build(s), 0);
+    ASSERT_NO_FATAL_FAILURE(BuildTestSphere(box, tol, &s, &moving));
+    const std::vector<Vec3> x0 = s.x;
     const int steps = 80;
     size_t link_steps = 0, kept_differ = 0;
     int flips = 0;
