@@ -121,10 +121,17 @@ PetscInt SolidSurface::LocalIndex(PetscInt g) const {
 
 PetscErrorCode SolidSurface::Update(const TimeIntegrator &integrator) {
   PetscFunctionBeginUser;
+  PetscCall(Update(integrator.Displacement(), integrator.Velocity()));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode SolidSurface::Update(Vec u, Vec v) {
+  PetscFunctionBeginUser;
   PetscCheck(gather_, comm_, PETSC_ERR_ORDER, "SolidSurface::Update before Build");
-  const Vec src[2] = {integrator.Displacement(), integrator.Velocity()};
+  const Vec src[2] = {u, v};
   std::vector<double> *dst[2] = {&u_, &v_};
-  for (int k = 0; k < 2; ++k) {
+  if (!v) std::fill(v_.begin(), v_.end(), 0.0);
+  for (int k = 0; k < (v ? 2 : 1); ++k) {
     const PetscScalar *a;
     PetscCall(VecScatterBegin(gather_, src[k], local_, INSERT_VALUES, SCATTER_FORWARD));
     PetscCall(VecScatterEnd(gather_, src[k], local_, INSERT_VALUES, SCATTER_FORWARD));

@@ -60,6 +60,9 @@ class SolidSurface {
   PetscErrorCode Build(ElasticSolid &solid);
   // Collective. Copies u and v at Vertices() from the integrator's current state.
   PetscErrorCode Update(const TimeIntegrator &integrator);
+  // Collective. The same from displacement and velocity vectors of the solid's layout (v may be
+  // null: zero velocity), e.g. the iterates of a static contact solve.
+  PetscErrorCode Update(Vec u, Vec v);
   // Not collective. Adds forces[3i..3i+2] (N) at vertex ids[i] into the external force vector of
   // `solid` for the next time step.
   PetscErrorCode AddNodalForces(const std::vector<PetscInt> &ids, const std::vector<double> &forces);
@@ -67,6 +70,7 @@ class SolidSurface {
   PetscErrorCode GatherAll(SurfaceSnapshot *all) const;
 
   const std::vector<SurfaceTriangle> &Triangles() const { return triangles_; }
+  MPI_Comm Comm() const { return comm_; }
   // Global ids of the vertices of this rank's triangles (owned and ghost), sorted ascending.
   const std::vector<PetscInt> &Vertices() const { return vertices_; }
   // Index of global id g in Vertices(), or -1 when this rank's triangles do not use it.

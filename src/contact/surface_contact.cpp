@@ -1,0 +1,376 @@
+#include "contact/surface_contact.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace lbfe::contact {
+
+namespace {
+
+Vec3 Sub(const Vec3 &a, const Vec3 &b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+Vec3 Add(const Vec3 &a, const Vec3 &b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
+Vec3 Cross(const Vec3 &a, const Vec3 &b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+double Dot(const Vec3 &a, const Vec3 &b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+double Norm(const Vec3 &a) { return std::sqrt(Dot(a, a)); }
+
+// Ray o + t d against triangle (a, b, c) (Möller & Trumbore 1997): t and the barycentric weights of
+// the hit; false when the ray is parallel to the plane or misses the closed triangle.
+bool RayTriangle(const Vec3 &o, const Vec3 &d, const Vec3 &a, const Vec3 &b, const Vec3 &c, double *t, Vec3 *w) {
+  const Vec3 e1 = Sub(b, a), e2 = Sub(c, a);
+  const Vec3 pv = Cross(d, e2);
+  const double det = Dot(e1, pv);
+  if (std::fabs(det) < 1e-300) return false;
+  const double inv = 1.0 / det;
+  const Vec3 tv = Sub(o, a);
+  const double u = Dot(tv, pv) * inv;
+  if (u < 0 || u > 1) return false;
+  const Vec3 qv = Cross(tv, e1);
+  const double v = Dot(d, qv) * inv;
+  if (v < 0 || u + v > 1) return false;
+  *t = Dot(e2, qv) * inv;
+  *w = {1 - u - v, u, v};
+  return true;
+}
+
+void AddOuter(std::array<double, 6> *k, double s, const Vec3 &n) {
+  (*k)[0] += s * n[0] * n[0];
+  (*k)[1] += s * n[1] * n[1];
+  (*k)[2] += s * n[2] * n[2];
+  (*k)[3] += s * n[0] * n[1];
+  (*k)[4] += s * n[1] * n[2];
+  (*k)[5] += s * n[2] * n[0];
+}
+
+// Barycentric weights of the centroids of the n x n sub-triangles of a triangle.
+const std::vector<Vec3> &ProbeWeights(PetscInt n) {
+  static std::map<PetscInt, std::vector<Vec3>> cache;
+  auto it = cache.find(n);
+  if (it != cache.end()) return it->second;
+  std::vector<Vec3> w;
+  for (PetscInt i = 0; i < n; ++i)
+    for (PetscInt j = 0; i + j < n; ++j) {
+      const double a = (i + 1.0 / 3) / n, b = (j + 1.0 / 3) / n;
+      w.push_back({1 - a - b, a, b});
+      if (i + j + 2 <= n) {
+        const double c = (i + 2.0 / 3) / n, d = (j + 2.0 / 3) / n;
+        w.push_back({1 - c - d, c, d});
+      }
+    }
+  return cache.emplace(n, std::move(w)).first->second;
+}
+
+}  // namespace
+
+std::vector<double> MeanCurvature(const ContactGeometry &g) {
+  const size_t nv = g.x.size();
+  std::vector<double> area(nv, 0), sum(nv, 0);
+  // Edge (min, max) -> the triangles on it.
+  std::map<std::pair<PetscInt, PetscInt>, std::vector<PetscInt>> edges;
+  std::vector<Vec3> normal(g.tri.size());
+  for (size_t t = 0; t < g.tri.size(); ++t) {
+    const auto &v = g.tri[t];
+    const Vec3 n = Cross(Sub(g.x[v[1]], g.x[v[0]]), Sub(g.x[v[2]], g.x[v[0]]));
+    const double a = 0.5 * Norm(n);
+    normal[t] = n;
+    for (int k = 0; k < 3; ++k) {
+      area[v[k]] += a / 3;
+      const PetscInt p = v[k], q = v[(k + 1) % 3];
+      edges[{std::min(p, q), std::max(p, q)}].push_back(static_cast<PetscInt>(t));
+    }
+  }
+  for (const auto &[e, ts] : edges) {
+    if (ts.size() != 2) continue;
+    const Vec3 &n0 = normal[ts[0]], &n1 = normal[ts[1]];
+    const double c = Dot(n0, n1) / (Norm(n0) * Norm(n1));
+    double theta = std::acos(std::clamp(c, -1.0, 1.0));
+    // Convex (> 0) when the far vertex of triangle 1 lies below triangle 0's plane.
+    PetscInt far = -1;
+    for (PetscInt k : g.tri[ts[1]])
+      if (k != e.first && k != e.second) far = k;
+    if (far >= 0 && Dot(n0, Sub(g.x[far], g.x[e.first])) > 0) theta = -theta;
+    const double len = Norm(Sub(g.x[e.second], g.x[e.first]));
+    sum[e.first] += theta * len;
+    sum[e.second] += theta * len;
+  }
+  std::vector<double> h(nv, 0);
+  for (size_t i = 0; i < nv; ++i)
+    if (area[i] > 0) h[i] = sum[i] / (4 * area[i]);
+  return h;
+}
+
+PetscErrorCode SurfaceContact::Setup(MPI_Comm comm, const ContactSetup &setup) {
+  PetscFunctionBeginUser;
+  comm_ = comm;
+  setup_ = setup;
+  PetscCheck(setup.probe_spacing > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "contact probe spacing %g must be positive",
+             setup.probe_spacing);
+  PetscCheck(setup.depth > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "contact search depth %g must be positive", setup.depth);
+  PetscCheck(setup.law.amplitude == 0 || setup.law.sigma > 0, comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "contact repulsion decay length %g must be positive", setup.law.sigma);
+  for (const Plane &p : setup.planes)
+    PetscCheck(std::fabs(Norm(p.normal) - 1) < 1e-12, comm, PETSC_ERR_ARG_WRONG,
+               "contact plane normal (%g, %g, %g) is not a unit vector", p.normal[0], p.normal[1], p.normal[2]);
+  PetscFunctionReturn(0);
+}
+
+PetscInt SurfaceContact::Subdivisions(double edge) const {
+  return std::max<PetscInt>(1, static_cast<PetscInt>(std::ceil(edge / setup_.probe_spacing - 1e-9)));
+}
+
+void SurfaceContact::BuildGrid(const ContactGeometry &g) {
+  targets_.clear();
+  std::vector<Vec3> shifts{{0, 0, 0}};
+  for (int a = 0; a < 3; ++a) {
+    if (setup_.period[a] <= 0) continue;
+    const size_t n = shifts.size();
+    for (size_t i = 0; i < n; ++i)
+      for (int m : {-1, 1}) {
+        Vec3 s = shifts[i];
+        s[a] += m * setup_.period[a];
+        shifts.push_back(s);
+      }
+  }
+  double extent = 0;
+  Vec3 lo{PETSC_MAX_REAL, PETSC_MAX_REAL, PETSC_MAX_REAL}, hi{PETSC_MIN_REAL, PETSC_MIN_REAL, PETSC_MIN_REAL};
+  for (size_t t = 0; t < g.tri.size(); ++t) {
+    if (!g.target[t]) continue;
+    for (int a = 0; a < 3; ++a) {
+      double l = PETSC_MAX_REAL, h = PETSC_MIN_REAL;
+      for (PetscInt k : g.tri[t]) {
+        l = std::min(l, g.x[k][a]);
+        h = std::max(h, g.x[k][a]);
+      }
+      extent = std::max(extent, h - l);
+      lo[a] = std::min(lo[a], l);
+      hi[a] = std::max(hi[a], h);
+    }
+    for (const Vec3 &s : shifts) targets_.push_back({static_cast<PetscInt>(t), s});
+  }
+  cell_begin_.assign(1, 0);
+  cell_items_.clear();
+  grid_n_ = {0, 0, 0};
+  if (targets_.empty()) return;
+  for (int a = 0; a < 3; ++a) {
+    lo[a] -= setup_.period[a];
+    hi[a] += setup_.period[a];
+  }
+  cell_ = std::max({extent, setup_.law.Reach() + setup_.depth, 1e-300});
+  // At most a few cells per target, so that an empty grid costs nothing.
+  for (;;) {
+    double cells = 1;
+    for (int a = 0; a < 3; ++a) cells *= std::floor((hi[a] - lo[a]) / cell_) + 1;
+    if (cells <= 8.0 * targets_.size() + 64) break;
+    cell_ *= 1.5;
+  }
+  grid_lo_ = lo;
+  for (int a = 0; a < 3; ++a) grid_n_[a] = static_cast<PetscInt>(std::floor((hi[a] - lo[a]) / cell_)) + 1;
+  const PetscInt ncell = grid_n_[0] * grid_n_[1] * grid_n_[2];
+  std::vector<PetscInt> count(ncell + 1, 0);
+  auto cells_of = [&](const Target &tg, auto &&visit) {
+    PetscInt clo[3], chi[3];
+    for (int a = 0; a < 3; ++a) {
+      double l = PETSC_MAX_REAL, h = PETSC_MIN_REAL;
+      for (PetscInt k : g.tri[tg.tri]) {
+        l = std::min(l, g.x[k][a] + tg.shift[a]);
+        h = std::max(h, g.x[k][a] + tg.shift[a]);
+      }
+      clo[a] = std::clamp<PetscInt>(static_cast<PetscInt>(std::floor((l - grid_lo_[a]) / cell_)), 0, grid_n_[a] - 1);
+      chi[a] = std::clamp<PetscInt>(static_cast<PetscInt>(std::floor((h - grid_lo_[a]) / cell_)), 0, grid_n_[a] - 1);
+    }
+    for (PetscInt z = clo[2]; z <= chi[2]; ++z)
+      for (PetscInt y = clo[1]; y <= chi[1]; ++y)
+        for (PetscInt x = clo[0]; x <= chi[0]; ++x) visit((z * grid_n_[1] + y) * grid_n_[0] + x);
+  };
+  for (const Target &tg : targets_) cells_of(tg, [&](PetscInt c) { ++count[c + 1]; });
+  for (PetscInt c = 0; c < ncell; ++c) count[c + 1] += count[c];
+  cell_begin_ = count;
+  cell_items_.resize(count[ncell]);
+  for (size_t i = 0; i < targets_.size(); ++i)
+    cells_of(targets_[i], [&](PetscInt c) { cell_items_[count[c]++] = static_cast<PetscInt>(i); });
+  stamp_.assign(targets_.size(), 0);
+  stamp_value_ = 0;
+}
+
+void SurfaceContact::Candidates(const Vec3 &lo, const Vec3 &hi, std::vector<PetscInt> *out) {
+  out->clear();
+  if (targets_.empty()) return;
+  PetscInt clo[3], chi[3];
+  for (int a = 0; a < 3; ++a) {
+    clo[a] = static_cast<PetscInt>(std::floor((lo[a] - grid_lo_[a]) / cell_));
+    chi[a] = static_cast<PetscInt>(std::floor((hi[a] - grid_lo_[a]) / cell_));
+    if (chi[a] < 0 || clo[a] >= grid_n_[a]) return;
+    clo[a] = std::max<PetscInt>(clo[a], 0);
+    chi[a] = std::min<PetscInt>(chi[a], grid_n_[a] - 1);
+  }
+  ++stamp_value_;
+  for (PetscInt z = clo[2]; z <= chi[2]; ++z)
+    for (PetscInt y = clo[1]; y <= chi[1]; ++y)
+      for (PetscInt x = clo[0]; x <= chi[0]; ++x) {
+        const PetscInt c = (z * grid_n_[1] + y) * grid_n_[0] + x;
+        for (PetscInt i = cell_begin_[c]; i < cell_begin_[c + 1]; ++i) {
+          const PetscInt item = cell_items_[i];
+          if (stamp_[item] == stamp_value_) continue;
+          stamp_[item] = stamp_value_;
+          out->push_back(item);
+        }
+      }
+  std::sort(out->begin(), out->end());  // a fixed order: results do not depend on the grid
+}
+
+void SurfaceContact::ProbeTriangle(const ContactGeometry &g, PetscInt t, ContactResult *out, bool tangent) {
+  const auto &v = g.tri[t];
+  const Vec3 &x0 = g.x[v[0]], &x1 = g.x[v[1]], &x2 = g.x[v[2]];
+  const Vec3 nn = Cross(Sub(x1, x0), Sub(x2, x0));
+  const double twice_area = Norm(nn);
+  if (twice_area <= 0) return;
+  const Vec3 n{nn[0] / twice_area, nn[1] / twice_area, nn[2] / twice_area};
+  const double reach = setup_.law.Reach(), depth = setup_.depth;
+  Vec3 lo, hi;
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = std::min({x0[a], x1[a], x2[a]}) - std::max(reach, depth);
+    hi[a] = std::max({x0[a], x1[a], x2[a]}) + std::max(reach, depth);
+  }
+  Candidates(lo, hi, &scratch_);
+  // Facing triangles of other bodies only.
+  size_t kept = 0;
+  for (PetscInt item : scratch_) {
+    const PetscInt b = targets_[item].tri;
+    if (g.body[b] == g.body[t]) continue;
+    const auto &u = g.tri[b];
+    const Vec3 m = Cross(Sub(g.x[u[1]], g.x[u[0]]), Sub(g.x[u[2]], g.x[u[0]]));
+    if (Dot(m, n) >= 0) continue;
+    scratch_[kept++] = item;
+  }
+  scratch_.resize(kept);
+  if (scratch_.empty()) return;
+  const double edge = std::max({Norm(Sub(x1, x0)), Norm(Sub(x2, x1)), Norm(Sub(x0, x2))});
+  const PetscInt ns = Subdivisions(edge);
+  const double area = 0.5 * twice_area / static_cast<double>(ns * ns);
+  for (const Vec3 &w : ProbeWeights(ns)) {
+    Vec3 p{0, 0, 0}, vel{0, 0, 0};
+    double curv = 0;
+    for (int k = 0; k < 3; ++k)
+      for (int a = 0; a < 3; ++a) {
+        p[a] += w[k] * g.x[v[k]][a];
+        vel[a] += w[k] * g.v[v[k]][a];
+      }
+    if (!g.curvature.empty())
+      for (int k = 0; k < 3; ++k) curv += w[k] * g.curvature[v[k]];
+    ++out->probes;
+    double best = PETSC_MAX_REAL;
+    PetscInt hit = -1;
+    Vec3 hw{0, 0, 0};
+    for (PetscInt item : scratch_) {
+      const auto &u = g.tri[targets_[item].tri];
+      const Vec3 &sh = targets_[item].shift;
+      double s;
+      Vec3 wb;
+      if (!RayTriangle(p, n, Add(g.x[u[0]], sh), Add(g.x[u[1]], sh), Add(g.x[u[2]], sh), &s, &wb)) continue;
+      if (s < -depth || s > reach || s >= best) continue;
+      best = s;
+      hit = item;
+      hw = wb;
+    }
+    if (hit < 0) continue;
+    const auto &u = g.tri[targets_[hit].tri];
+    Vec3 vb{0, 0, 0};
+    double curv_b = 0;
+    for (int k = 0; k < 3; ++k) {
+      for (int a = 0; a < 3; ++a) vb[a] += hw[k] * g.v[u[k]][a];
+      if (!g.curvature.empty()) curv_b += hw[k] * g.curvature[u[k]];
+    }
+    const double approach = Dot(Sub(vel, vb), n);
+    const double traction = setup_.law.Traction(best, approach, std::max(curv + curv_b, 0.0));
+    out->min_gap = std::min(out->min_gap, best);
+    out->max_traction = std::max(out->max_traction, traction);
+    ++out->active;
+    // Each body pair is probed from both sides: half each.
+    const double f = 0.5 * traction * area;
+    for (int k = 0; k < 3; ++k)
+      for (int a = 0; a < 3; ++a) {
+        out->force[v[k]][a] -= w[k] * f * n[a];
+        out->force[u[k]][a] += hw[k] * f * n[a];
+      }
+    if (tangent) {
+      const double kc = 0.5 * setup_.law.RepulsionStiffness(best) * area;
+      for (int k = 0; k < 3; ++k) {
+        AddOuter(&out->stiffness[v[k]], w[k] * kc, n);
+        AddOuter(&out->stiffness[u[k]], hw[k] * kc, n);
+      }
+    }
+  }
+}
+
+void SurfaceContact::ProbePlanes(const ContactGeometry &g, PetscInt t, ContactResult *out, bool tangent) {
+  const auto &v = g.tri[t];
+  const Vec3 &x0 = g.x[v[0]], &x1 = g.x[v[1]], &x2 = g.x[v[2]];
+  const Vec3 nn = Cross(Sub(x1, x0), Sub(x2, x0));
+  const double twice_area = Norm(nn);
+  if (twice_area <= 0) return;
+  const double reach = setup_.law.Reach();
+  for (size_t ip = 0; ip < setup_.planes.size(); ++ip) {
+    const Plane &pl = setup_.planes[ip];
+    if (Dot(nn, pl.normal) >= 0) continue;  // faces away from the plane
+    const double lowest = std::min({Dot(pl.normal, x0), Dot(pl.normal, x1), Dot(pl.normal, x2)}) - pl.offset;
+    if (lowest > reach) continue;
+    const double edge = std::max({Norm(Sub(x1, x0)), Norm(Sub(x2, x1)), Norm(Sub(x0, x2))});
+    const PetscInt ns = Subdivisions(edge);
+    const double area = 0.5 * twice_area / static_cast<double>(ns * ns);
+    for (const Vec3 &w : ProbeWeights(ns)) {
+      Vec3 p{0, 0, 0}, vel{0, 0, 0};
+      double curv = 0;
+      for (int k = 0; k < 3; ++k) {
+        for (int a = 0; a < 3; ++a) {
+          p[a] += w[k] * g.x[v[k]][a];
+          vel[a] += w[k] * g.v[v[k]][a];
+        }
+        if (!g.curvature.empty()) curv += w[k] * g.curvature[v[k]];
+      }
+      ++out->probes;
+      const double s = Dot(pl.normal, p) - pl.offset;
+      if (s > reach) continue;
+      const double approach = -Dot(Sub(vel, pl.velocity), pl.normal);
+      const double traction = setup_.law.Traction(s, approach, std::max(curv, 0.0));
+      out->min_gap = std::min(out->min_gap, s);
+      out->max_traction = std::max(out->max_traction, traction);
+      ++out->active;
+      const double f = traction * area;
+      for (int k = 0; k < 3; ++k)
+        for (int a = 0; a < 3; ++a) out->force[v[k]][a] += w[k] * f * pl.normal[a];
+      for (int a = 0; a < 3; ++a) out->plane_force[ip][a] -= f * pl.normal[a];
+      if (tangent) {
+        const double kc = setup_.law.RepulsionStiffness(s) * area;
+        for (int k = 0; k < 3; ++k) AddOuter(&out->stiffness[v[k]], w[k] * kc, pl.normal);
+      }
+    }
+  }
+}
+
+PetscErrorCode SurfaceContact::Evaluate(const ContactGeometry &g, ContactResult *out, bool tangent) {
+  PetscFunctionBeginUser;
+  const size_t nt = g.tri.size();
+  PetscCheck(g.body.size() == nt && g.probe.size() == nt && g.target.size() == nt, PETSC_COMM_SELF,
+             PETSC_ERR_ARG_SIZ, "ContactGeometry: %zu triangles but %zu bodies, %zu probe and %zu target flags", nt,
+             g.body.size(), g.probe.size(), g.target.size());
+  PetscCheck(g.v.size() == g.x.size() && (g.curvature.empty() || g.curvature.size() == g.x.size()), PETSC_COMM_SELF,
+             PETSC_ERR_ARG_SIZ, "ContactGeometry: %zu positions, %zu velocities, %zu curvatures", g.x.size(),
+             g.v.size(), g.curvature.size());
+  out->force.assign(g.x.size(), Vec3{0, 0, 0});
+  out->stiffness.assign(tangent ? g.x.size() : 0, std::array<double, 6>{0, 0, 0, 0, 0, 0});
+  out->plane_force.assign(setup_.planes.size(), Vec3{0, 0, 0});
+  out->min_gap = PETSC_MAX_REAL;
+  out->max_traction = 0;
+  out->active = out->probes = 0;
+  if (setup_.body_contact) BuildGrid(g);
+  for (size_t t = 0; t < nt; ++t) {
+    if (!g.probe[t]) continue;
+    if (setup_.body_contact) ProbeTriangle(g, static_cast<PetscInt>(t), out, tangent);
+    if (!setup_.planes.empty()) ProbePlanes(g, static_cast<PetscInt>(t), out, tangent);
+  }
+  PetscFunctionReturn(0);
+}
+
+}  // namespace lbfe::contact

@@ -1,0 +1,108 @@
+// Contact between the triangulated surfaces of several bodies and rigid planes, by surface probes
+// (docs/contact.md). Each contact triangle carries probes: the centroids of its n x n sub-triangles
+// (n chosen so that they are at most `probe_spacing` apart), each standing for area / n^2. A probe at
+// p on body A with outward normal n_A casts a ray along n_A; the first surface of another body that
+// faces it (n_B . n_A < 0) within [-depth, reach] gives the gap s (negative: interpenetration) and
+// the hit point q = p + s n_A. The traction law (law.h) at s, with the approach speed
+// (v_A(p) - v_B(q)) . n_A and the curvature sum at p and q, gives a force f = p a n_A, applied as
+// -f at p (spread over A's vertices with p's barycentric weights) and +f at q (over B's).
+// Body pairs are probed both ways, each probe counting half, so that the result does not depend on
+// which body is called A. Since p and q lie on one line along f, every probe's pair of forces has
+// zero net force and zero net torque: contact conserves momentum and angular momentum to round-off.
+// A plane (n . x = offset, bodies on the side n . x > offset) is probed from the bodies only:
+// s = n . p - offset, force +p a n on the body, the reaction on the plane.
+//
+// Periodic axes (period L > 0): targets are also placed at their images shifted by -L, 0, +L.
+// Nothing here communicates: a rank evaluates the probes of the triangles marked `probe` against
+// every triangle marked `target`, so a caller that probes each triangle on exactly one rank and
+// gives every rank all targets gets every contact exactly once.
+#pragma once
+
+#include <petscsys.h>
+
+#include <array>
+#include <vector>
+
+#include "contact/law.h"
+
+namespace lbfe::contact {
+
+using Vec3 = std::array<double, 3>;
+
+struct Plane {
+  Vec3 normal{0, 0, 1};  // unit, pointing to the side the bodies are on
+  double offset = 0;     // plane: normal . x = offset
+  Vec3 velocity{0, 0, 0};
+};
+
+// The surfaces as contact sees them, in the caller's units (lengths, velocities).
+struct ContactGeometry {
+  std::vector<Vec3> x, v;                    // current vertex positions and velocities
+  std::vector<std::array<PetscInt, 3>> tri;  // vertex indices, oriented so that (x1-x0)x(x2-x0) points out
+  std::vector<PetscInt> body;                // body id per triangle
+  std::vector<char> probe;                   // per triangle: carries probes on this rank
+  std::vector<char> target;                  // per triangle: can be hit by other bodies' probes
+  std::vector<double> curvature;             // per vertex: mean curvature (empty: 0)
+};
+
+// Per-vertex mean curvature of a closed or open triangulated surface (1/length): the discrete
+// Steiner form H_v = (1/(4 A_v)) sum_{edges e at v} theta_e |e|, theta_e the signed dihedral angle
+// (> 0 convex), A_v a third of the area of the triangles at v. Edges with one triangle are skipped.
+std::vector<double> MeanCurvature(const ContactGeometry &g);
+
+struct ContactResult {
+  std::vector<Vec3> force;                   // per vertex of the geometry
+  std::vector<std::array<double, 6>> stiffness;  // per vertex: lumped tangent K_c (xx yy zz xy yz zx)
+  std::vector<Vec3> plane_force;             // force of the bodies on each plane
+  double min_gap = PETSC_MAX_REAL;           // smallest gap found (reach when none)
+  double max_traction = 0;
+  PetscInt active = 0;                       // probes within reach
+  PetscInt probes = 0;                       // probes evaluated
+};
+
+struct ContactSetup {
+  ContactLaw law;
+  std::vector<Plane> planes;
+  Vec3 period{0, 0, 0};       // per axis, 0: not periodic
+  double probe_spacing = 1;   // largest distance between probes
+  double depth = 1;           // how far behind the surface an interpenetrating partner is still found
+  bool body_contact = true;   // probe body pairs (false: planes only)
+};
+
+class SurfaceContact {
+ public:
+  PetscErrorCode Setup(MPI_Comm comm, const ContactSetup &setup);
+  // Forces (and, with `tangent`, the lumped tangent stiffness) at the current geometry. Local.
+  PetscErrorCode Evaluate(const ContactGeometry &g, ContactResult *out, bool tangent = false);
+  const ContactSetup &Parameters() const { return setup_; }
+  // Moves plane i (a plate under prescribed motion or load).
+  void SetPlane(size_t i, const Plane &p) { setup_.planes[i] = p; }
+  // Probes per triangle edge (n) for a triangle whose longest edge is `edge`.
+  PetscInt Subdivisions(double edge) const;
+
+ private:
+  struct Cell {
+    std::vector<PetscInt> items;  // placed targets
+  };
+  struct Target {
+    PetscInt tri;
+    Vec3 shift;
+  };
+  void BuildGrid(const ContactGeometry &g);
+  void Candidates(const Vec3 &lo, const Vec3 &hi, std::vector<PetscInt> *out);
+  void ProbeTriangle(const ContactGeometry &g, PetscInt t, ContactResult *out, bool tangent);
+  void ProbePlanes(const ContactGeometry &g, PetscInt t, ContactResult *out, bool tangent);
+
+  MPI_Comm comm_ = MPI_COMM_NULL;
+  ContactSetup setup_;
+  double cell_ = 1;
+  Vec3 grid_lo_{0, 0, 0};
+  std::array<PetscInt, 3> grid_n_{0, 0, 0};
+  std::vector<Target> targets_;
+  std::vector<PetscInt> cell_begin_, cell_items_;
+  std::vector<PetscInt> stamp_;
+  PetscInt stamp_value_ = 0;
+  std::vector<PetscInt> scratch_;
+};
+
+}  // namespace lbfe::contact
