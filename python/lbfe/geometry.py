@@ -13,6 +13,22 @@ Smallest periodic cell: s x s in-plane, 2d (inline) or 4d (staggered) through-pl
 coordinate of a fibre centre is the middle of the in-plane period (fibres_per_layer * s).
 Porosity n = 1 - pi d / (4 s) (minimum 1 - pi/4 at s = d).
 
+Mirror symmetry (column cells, lbfe.meshes kind ``column``): reflecting x -> 2a - x keeps every
+x-fibre (it is unbounded along x) and maps the y-fibres of layer l, at x = o_l + j s, onto
+x = 2a - o_l - j s; these are fibres of the same layer exactly when 2a - 2 o_l is a multiple of s,
+i.e. a = o_l + k s/2. For inline (o_l = s/2) that is a = k s/2 for every layer; for staggered
+(o_l = s/4 or 3s/4) a = s/4 + k s/2 for every layer (3s/4 = s/4 + s/2). So the planes
+perpendicular to x (and, by the same argument, to y) at ``stack_mirror_planes(arrangement, s)``
+(+ multiples of s) are mirror planes of the whole stack. Where a = o_l (mod s) for some layer
+(staggered: both planes; inline: a = s/2) the plane x = a is the vertical mid-plane (axis and z)
+of those y-fibres and cuts every x-fibre square across through its crossings with them; the inline
+plane x = 0 lies half-way between crossings.
+A column fibre spans one period [a0, a0 + s] along its axis with a0 = ``column_span_start``:
+0 for inline (its crossings at s/2 mid-span, end faces between crossings), s/4 for staggered (its
+ends on the crossings at s/4 and 5s/4, the other crossing at 3s/4 mid-span). Both ends and the
+fibre's own vertical mid-plane (the plane of its axis and z, at its in-plane offset o_l) are then
+mirror planes, which is what lets the FE column carry a mirror condition there.
+
 Simple cubic spheres: side L, radius a, c = (4/3) pi a^3 / L^3 <= pi/6.
 Square cylinder array: side L, radius a, c = pi a^2 / L^2 <= pi/4.
 
@@ -84,6 +100,20 @@ def stack_fibre_axes(d: float, s: float, layers: int, arrangement: str, fibres_p
             c[1 - direction] = offset + j * s
             axes.append(FibreAxis(layer, direction, (c[0], c[1], c[2])))
     return axes
+
+
+def stack_mirror_planes(arrangement: str, s: float) -> tuple[float, float]:
+    """Positions a in [0, s) of the stack's mirror planes perpendicular to x (the same for y):
+    a = o_l + k s/2 for every layer l (module docstring): (0, s/2) inline, (s/4, 3s/4) staggered."""
+    if arrangement not in ARRANGEMENTS:
+        raise ValueError(f"fibre arrangement '{arrangement}' unknown: use inline or staggered")
+    return (0.0, 0.5 * s) if arrangement == "inline" else (0.25 * s, 0.75 * s)
+
+
+def column_span_start(arrangement: str, s: float) -> float:
+    """Along-axis start a0 of a column fibre, which spans [a0, a0 + s] with both end faces on mirror
+    planes of the stack: 0 for inline, s/4 for staggered (module docstring)."""
+    return stack_mirror_planes(arrangement, s)[0]
 
 
 def stack_unit_cell(d: float, s: float, arrangement: str) -> tuple[tuple[float, float, float], list[FibreAxis]]:

@@ -43,8 +43,9 @@ def read_mesh(path):
         gmsh.finalize()
 
 
-def check_contract(path):
-    """Every tet in exactly one 3-D group, every boundary face in exactly one 2-D group, nothing else."""
+def check_contract(path, internal=()):
+    """Every tet in exactly one 3-D group, every boundary face in exactly one 2-D group, nothing else;
+    the 2-D groups tagged in `internal` (column mid-planes) hold internal faces (two tets each)."""
     names, xyz, groups = read_mesh(path)
     tets = [e for (dim, _), es in groups.items() if dim == 3 for e in es]
     tet_ids = [t for t, _ in tets]
@@ -56,7 +57,11 @@ def check_contract(path):
             key = tuple(sorted(face))
             count[key] = count.get(key, 0) + 1
     boundary = {f for f, c in count.items() if c == 1}
-    tris = [tuple(sorted(n)) for (dim, _), es in groups.items() if dim == 2 for _, n in es]
+    for tag in internal:
+        inner = [tuple(sorted(n)) for _, n in groups[(2, tag)]]
+        assert inner and all(count.get(f) == 2 for f in inner), f"group {tag}: a triangle is not internal"
+    tris = [tuple(sorted(n)) for (dim, tag), es in groups.items() if dim == 2 and tag not in internal
+            for _, n in es]
     assert len(tris) == len(set(tris)), "a boundary triangle is in two 2-D groups"
     assert set(tris) == boundary, (f"{len(boundary - set(tris))} boundary faces in no group, "
                                    f"{len(set(tris) - boundary)} group triangles not on the boundary")
@@ -204,6 +209,142 @@ def test_stack_positions_match_geometry(tmp_path):
             assert hi[a] - lo[a] == pytest.approx(1.0, abs=0.02)
 
 
+@pytest.mark.parametrize("arrangement", geometry.ARRANGEMENTS)
+def test_stack_mirror_planes_and_column_span(arrangement):
+    """The planes x = a (a in stack_mirror_planes, + k s) map every layer's fibres (offsets o_l + j s)
+    onto fibres of the same layer, so they are mirror planes of the stack; the column span starts on
+    one and ends on one (s later); a plane off them is no mirror plane."""
+    s = 1.7
+
+    def mirrors(a):
+        for layer in range(8):
+            o = geometry.layer_offset(arrangement, s, layer)
+            image = (2 * a - o) % s  # the fibre at o + j s goes to 2a - o - j s
+            if min(abs(image - o % s), s - abs(image - o % s)) > 1e-12:
+                return False
+        return True
+
+    planes = geometry.stack_mirror_planes(arrangement, s)
+    assert planes == ((0.0, 0.5 * s) if arrangement == "inline" else (0.25 * s, 0.75 * s))
+    assert all(mirrors(a + k * s) for a in planes for k in (-1, 0, 2))
+    assert not any(mirrors(a) for a in (0.125 * s, 0.3 * s, planes[0] + 0.25 * s))
+    a0 = geometry.column_span_start(arrangement, s)
+    assert a0 == (0.0 if arrangement == "inline" else 0.25 * s)
+    assert mirrors(a0) and mirrors(a0 + s)
+    # each fibre's own vertical mid-plane (at its offset) is a mirror plane too
+    assert all(mirrors(geometry.layer_offset(arrangement, s, layer)) for layer in range(4))
+
+
+@pytest.mark.parametrize("arrangement", geometry.ARRANGEMENTS)
+def test_column_fibres_split_periodic_and_placed(tmp_path, arrangement):
+    """kind column: one period per fibre on the documented span, end b's ring = end a's + s (1e-12),
+    the mid-plane triangles internal and on the fibre's vertical axis plane, volume pi d^2/4 s."""
+    out = tmp_path / "col.msh"
+    d, s, n_layers, z0, n = 1.0, 1.5, 4, 0.25, 4
+    r = run_meshes("column", "--d", d, "--s", s, "--layers", n_layers, "--arrangement", arrangement,
+                   "--z0", z0, "--elements-across", n, "-o", out)
+    assert r.returncode == 0, r.stderr
+    names, xyz, groups = check_contract(out, internal=[4001 + k for k in range(n_layers)])
+    assert names == {key: name for k in range(n_layers) for key, name in (
+        ((3, 1 + k), f"body_{k}"), ((2, 1001 + k), f"lateral_{k}"), ((2, 2001 + k), f"end_a_{k}"),
+        ((2, 3001 + k), f"end_b_{k}"), ((2, 4001 + k), f"midplane_{k}"))}
+    body_nodes = [{i for _, e in groups[(3, 1 + k)] for i in e} for k in range(n_layers)]
+    assert sum(map(len, body_nodes)) == len(set().union(*body_nodes)) == len(xyz), "bodies share nodes"
+    axes = geometry.stack_fibre_axes(d, s, n_layers, arrangement, 1, z0)
+    a0 = geometry.column_span_start(arrangement, s)
+    layers = meshes.column_layers(s, d / n, 0.4)
+    assert layers % 2 == 0
+    for k, f in enumerate(axes):
+        along, across = f.direction, 1 - f.direction
+        nodes = lambda tag: sorted({i for _, e in groups[(2, tag)] for i in e})  # noqa: E731
+        body = np.array([xyz[i] for i in {i for _, e in groups[(3, 1 + k)] for i in e}])
+        assert body[:, along].min() == pytest.approx(a0, abs=1e-12)
+        assert body[:, along].max() == pytest.approx(a0 + s, abs=1e-12)
+        for a in (across, 2):  # section centred on the geometry.py axis, diameter d
+            assert body[:, a].min() == pytest.approx(f.centre[a] - 0.5 * d, abs=1e-12)
+            assert body[:, a].max() == pytest.approx(f.centre[a] + 0.5 * d, abs=1e-12)
+        # node planes every s / layers along the axis, the mid-span one included
+        ks = (body[:, along] - a0) / (s / layers)
+        assert np.abs(ks - np.round(ks)).max() < 1e-9 and np.any(np.abs(ks - layers / 2) < 1e-9)
+        ring_a = np.array([xyz[i] for i in nodes(2001 + k)])
+        ring_b = np.array([xyz[i] for i in nodes(3001 + k)])
+        assert np.abs(ring_a[:, along] - a0).max() < 1e-12 and np.abs(ring_b[:, along] - a0 - s).max() < 1e-12
+        shifted = ring_a.copy()
+        shifted[:, along] += s
+        key = lambda p: np.lexsort((np.round(p[:, 2], 9), np.round(p[:, across], 9)))  # noqa: E731
+        assert len(ring_a) == len(ring_b)
+        assert np.abs(shifted[key(shifted)] - ring_b[key(ring_b)]).max() < 1e-12
+        mid = np.array([xyz[i] for i in nodes(4001 + k)])
+        assert np.abs(mid[:, across] - f.centre[across]).max() < 1e-12  # on the vertical axis plane
+        assert mid[:, 2].min() == pytest.approx(f.centre[2] - 0.5 * d, abs=1e-12)
+        assert mid[:, 2].max() == pytest.approx(f.centre[2] + 0.5 * d, abs=1e-12)
+        assert len(groups[(2, 4001 + k)]) == 2 * n * layers  # the diameter's n segments, 2 triangles a quad
+        volume = sum(tet_volume(xyz, e) for _, e in groups[(3, 1 + k)])
+        exact = math.pi / 4 * d * d * s
+        assert volume < exact and (exact - volume) / exact < 1.5 * polygon_deficit(n), volume
+
+
+def test_hertz_quarter_sphere_refined_and_cut(tmp_path):
+    """The Hertz mesh: D = 1, 10 across, H = 0.01 within 0.15 of the poles, quarter sphere. Cut faces
+    on their planes, smallest edges at the poles, size h far from them, < 60k tets."""
+    out = tmp_path / "hertz.msh"
+    h, fine, radius = 0.1, 0.01, 0.15
+    poles = np.array([[0.0, 0.0, 0.5], [0.0, 0.0, -0.5]])
+    r = run_meshes("sphere", "--diameter", 1, "--elements-across", 10, "--refine-at", 0, 0, 0.5,
+                   "--refine-at", 0, 0, -0.5, "--refine-size", fine, "--refine-radius", radius,
+                   "--cut", "x", "--cut", "y", "-o", out)
+    assert r.returncode == 0, r.stderr
+    names, xyz, groups = check_contract(out)
+    assert names == {(3, 1): "body_0", (2, 1001): "lateral_0", (2, 11): "symmetry_x", (2, 12): "symmetry_y"}
+    tets = groups[(3, 1)]
+    assert 5000 < len(tets) < 60000
+    coords = np.array(list(xyz.values()))
+    assert coords[:, 0].min() > -1e-12 and coords[:, 1].min() > -1e-12
+    for tag, axis in ((11, 0), (12, 1)):
+        on = np.array([xyz[i] for _, e in groups[(2, tag)] for i in e])
+        assert np.abs(on[:, axis]).max() < 1e-12
+    lateral = np.array([xyz[i] for _, e in groups[(2, 1001)] for i in e])
+    assert np.abs(np.linalg.norm(lateral, axis=1) - 0.5).max() < 1e-9
+    volume = sum(tet_volume(xyz, e) for _, e in tets)
+    assert volume == pytest.approx(math.pi / 6 / 4, rel=0.01)
+    edges = {tuple(sorted((e[i], e[j]))) for _, e in tets for i in range(4) for j in range(i + 1, 4)}
+    mids = np.array([0.5 * (xyz[a] + xyz[b]) for a, b in edges])
+    lengths = np.array([np.linalg.norm(xyz[a] - xyz[b]) for a, b in edges])
+    dist = np.min(np.linalg.norm(mids[:, None, :] - poles[None, :, :], axis=2), axis=1)
+    smallest = np.argsort(lengths)[: len(lengths) // 100]
+    assert dist[smallest].max() < radius + 2 * fine  # the 1 % smallest edges all lie near a pole
+    assert 0.9 * fine < lengths[dist < radius].mean() < 1.5 * fine  # measured 1.3 H (Delaunay interior)
+    assert lengths[dist > radius + (h - fine) / meshes.REFINE_GROWTH].mean() > 0.7 * h
+
+
+def test_two_spheres_cut_and_refined_with_lfea_size(tmp_path):
+    """--centres gives one body per centre; --cut z keeps z >= each centre's z; the refinement works
+    with the global size from --lfea --dx."""
+    out = tmp_path / "two.msh"
+    r = run_meshes("sphere", "--diameter", 2, "--centres", 0, 0, 0, 3, 0, 0, "--cut", "z",
+                   "--refine-at", 0.6, 0, 0.8, "--refine-size", 0.1, "--refine-radius", 0.2, "--refine-growth", 0.5,
+                   "--lfea", 2, "--dx", 0.25, "-o", out)
+    assert r.returncode == 0, r.stderr
+    names, xyz, groups = check_contract(out)
+    assert names == {(3, 1): "body_0", (3, 2): "body_1", (2, 1001): "lateral_0", (2, 1002): "lateral_1",
+                     (2, 13): "symmetry_z"}
+    for k, cx in enumerate((0.0, 3.0)):
+        body = np.array([xyz[i] for _, e in groups[(3, 1 + k)] for i in e])
+        assert np.linalg.norm(body - [cx, 0, 0], axis=1).max() < 1 + 1e-9 and body[:, 2].min() > -1e-12
+        volume = sum(tet_volume(xyz, e) for _, e in groups[(3, 1 + k)])
+        exact = 2 / 3 * math.pi
+        assert volume < exact and (exact - volume) / exact < 3 * polygon_deficit(4)  # h = 0.5 = D/4
+    on = np.array([xyz[i] for _, e in groups[(2, 13)] for i in e])
+    assert np.abs(on[:, 2]).max() < 1e-12
+    def mean_edge_near(k, point, within):
+        es = [(a, b) for _, e in groups[(3, 1 + k)] for a, b in ((e[0], e[1]), (e[2], e[3]))]
+        near = [np.linalg.norm(xyz[a] - xyz[b]) for a, b in es
+                if np.linalg.norm(0.5 * (xyz[a] + xyz[b]) - point) < within]
+        return np.mean(near)
+    assert mean_edge_near(0, np.array([0.6, 0, 0.8]), 0.2) < 0.2  # h = 0.5 elsewhere
+    assert mean_edge_near(1, np.array([3.6, 0, 0.8]), 0.4) > 0.35
+
+
 def test_deterministic(tmp_path):
     a, b = tmp_path / "a.msh", tmp_path / "b.msh"
     for out in (a, b):
@@ -233,6 +374,15 @@ def test_mesh_independent_of_unit(tmp_path):
     (["sphere", "--diameter", 1], "element size missing"),
     (["sphere", "--diameter", 1, "--lfea", 2, "--dx", 1], "exceeds the body size"),
     (["cube", "--elements-across", 4, "--lfea", 2, "--dx", 0.1], "not both"),
+    (["column", "--d", 2, "--s", 1, "--layers", 2, "--arrangement", "staggered"], "need s >= d"),
+    (["column", "--d", 1, "--s", 2, "--layers", 0, "--arrangement", "inline"], "must be >= 1"),
+    (["sphere", "--diameter", 1, "--centres", 0, 0, 0, 0.5, 0, 0, "--elements-across", 4], "overlap"),
+    (["sphere", "--diameter", 1, "--centres", 0, 0, 0, 1, "--elements-across", 4], "X Y Z triples"),
+    (["sphere", "--diameter", 1, "--centre", 0, 0, 0, "--centres", 2, 0, 0, "--elements-across", 4], "not both"),
+    (["sphere", "--diameter", 1, "--elements-across", 4, "--refine-size", 0.1], "needs at least one --refine-at"),
+    (["sphere", "--diameter", 1, "--elements-across", 4, "--refine-at", 0, 0, 0.5], "needs --refine-size"),
+    (["sphere", "--diameter", 1, "--elements-across", 4, "--refine-at", 0, 0, 0.5, "--refine-size", 0.3],
+     "below the global element size"),
 ])
 def test_bad_arguments_fail_clearly(tmp_path, args, message):
     out = tmp_path / "x.msh"
