@@ -1,5 +1,7 @@
 #include "fem/elasticity.h"
 
+#include <petscsf.h>
+
 #include <cmath>
 #include <set>
 #include <utility>
@@ -102,6 +104,95 @@ PetscErrorCode ElasticSolid::FaceVertices(PetscInt face, PetscInt v[3]) const {
     if (closure[2 * i] >= vstart_ && closure[2 * i] < vend_ && k < 3) v[k++] = closure[2 * i];
   PetscCall(DMPlexRestoreTransitiveClosure(dm_, face, PETSC_TRUE, &n, &closure));
   PetscCheck(k == 3, PETSC_COMM_SELF, PETSC_ERR_PLIB, "face %" PetscInt_FMT " has %" PetscInt_FMT " vertices, not 3", face, k);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticSolid::OwnedFaces(PetscInt face_tag, std::vector<PetscInt> *faces) const {
+  DMLabel label;
+  IS is = nullptr;
+  PetscSF sf;
+  PetscInt pstart, pend, nroots, nleaves, nf = 0;
+  const PetscInt *leaves, *pts;
+  PetscFunctionBeginUser;
+  faces->clear();
+  PetscCall(DMGetLabel(dm_, kFaceSets, &label));
+  if (label) PetscCall(DMLabelGetStratumIS(label, face_tag, &is));
+  if (!is) PetscFunctionReturn(0);
+  // Leaves of the point SF are the points another rank owns.
+  PetscCall(DMPlexGetChart(dm_, &pstart, &pend));
+  std::vector<char> remote(pend - pstart, 0);
+  PetscCall(DMGetPointSF(dm_, &sf));
+  PetscCall(PetscSFGetGraph(sf, &nroots, &nleaves, &leaves, nullptr));
+  for (PetscInt l = 0; nroots >= 0 && l < nleaves; ++l) remote[(leaves ? leaves[l] : l) - pstart] = 1;
+  PetscCall(ISGetLocalSize(is, &nf));
+  PetscCall(ISGetIndices(is, &pts));
+  for (PetscInt f = 0; f < nf; ++f)
+    if (!remote[pts[f] - pstart]) faces->push_back(pts[f]);
+  PetscCall(ISRestoreIndices(is, &pts));
+  PetscCall(ISDestroy(&is));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticSolid::CheckBody(PetscInt body) const {
+  PetscFunctionBeginUser;
+  PetscCheck(body >= 0 && body < nbodies_, Comm(), PETSC_ERR_ARG_OUTOFRANGE,
+             "body %" PetscInt_FMT " does not exist: the mesh has bodies 0..%" PetscInt_FMT
+             " (Cell Sets tags 1..%" PetscInt_FMT ")",
+             body, nbodies_ - 1, nbodies_);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticSolid::BodyVolume(PetscInt body, PetscReal *volume) const {
+  PetscReal v = 0;
+  PetscFunctionBeginUser;
+  PetscCall(CheckBody(body));
+  for (PetscInt c = 0; c < ncells_; ++c)
+    if (cell_body_[c] == body) v += cell_volume_[c];
+  PetscCallMPI(MPI_Allreduce(&v, volume, 1, MPIU_REAL, MPI_SUM, Comm()));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticSolid::AddBodyLoad(PetscInt body, const PetscReal force[3], Vec F) const {
+  PetscReal volume;
+  PetscFunctionBeginUser;
+  PetscCall(BodyVolume(body, &volume));
+  PetscCheck(volume > 0, Comm(), PETSC_ERR_ARG_WRONG, "body %" PetscInt_FMT " has no cells to load", body);
+  // Uniform f = force / V_body: ∫ N_a f dV = f V_c / 4 at each vertex of each of the body's cells,
+  // i.e. force times the vertex's share ρ V_c / 4 of the body's mass.
+  for (PetscInt c = 0; c < ncells_; ++c) {
+    if (cell_body_[c] != body) continue;
+    PetscScalar val[12];
+    const PetscReal w = cell_volume_[c] / (4.0 * volume);
+    for (int a = 0; a < 4; ++a)
+      for (int d = 0; d < 3; ++d) val[3 * a + d] = force[d] * w;
+    PetscCall(VecSetValuesBlocked(F, 4, &cell_vertex_[4 * c], val, ADD_VALUES));
+  }
+  PetscCall(VecAssemblyBegin(F));
+  PetscCall(VecAssemblyEnd(F));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticSolid::BodyAverage(PetscInt body, Vec u, PetscReal mean[3]) const {
+  const PetscScalar *a;
+  PetscReal sum[4] = {0, 0, 0, 0}, tot[4];
+  PetscFunctionBeginUser;
+  PetscCall(CheckBody(body));
+  PetscCall(DMGlobalToLocal(dm_, u, INSERT_VALUES, local_));
+  PetscCall(VecGetArrayRead(local_, &a));
+  // Σ_c Σ_a (ρ V_c / 4) u_a / Σ_c ρ V_c over the body's cells (ρ cancels).
+  for (PetscInt c = 0; c < ncells_; ++c) {
+    if (cell_body_[c] != body) continue;
+    const PetscReal w = cell_volume_[c] / 4.0;
+    for (int k = 0; k < 4; ++k) {
+      const PetscInt off = cell_offset_[4 * c + k];
+      for (int d = 0; d < 3; ++d) sum[d] += w * PetscRealPart(a[off + d]);
+    }
+    sum[3] += cell_volume_[c];
+  }
+  PetscCall(VecRestoreArrayRead(local_, &a));
+  PetscCallMPI(MPI_Allreduce(sum, tot, 4, MPIU_REAL, MPI_SUM, Comm()));
+  PetscCheck(tot[3] > 0, Comm(), PETSC_ERR_ARG_WRONG, "body %" PetscInt_FMT " has no cells to average over", body);
+  for (int d = 0; d < 3; ++d) mean[d] = tot[d] / tot[3];
   PetscFunctionReturn(0);
 }
 
@@ -310,17 +401,10 @@ PetscErrorCode ElasticSolid::AddDirichlet(PetscInt face_tag, const std::array<bo
 }
 
 PetscErrorCode ElasticSolid::AddTraction(PetscInt face_tag, const PetscReal t[3], Vec F) const {
-  DMLabel faces;
-  IS is = nullptr;
-  const PetscInt *pts = nullptr;
-  PetscInt nf = 0;
+  std::vector<PetscInt> faces;
   PetscFunctionBeginUser;
-  PetscCall(DMGetLabel(dm_, kFaceSets, &faces));
-  if (faces) PetscCall(DMLabelGetStratumIS(faces, face_tag, &is));
-  if (is) {
-    PetscCall(ISGetLocalSize(is, &nf));
-    PetscCall(ISGetIndices(is, &pts));
-  }
+  PetscCall(OwnedFaces(face_tag, &faces));
+  const PetscInt nf = (PetscInt)faces.size(), *pts = faces.data();
   // Constant traction on a linear triangle: ∫ N_a t dA = t A / 3 at each vertex.
   for (PetscInt f = 0; f < nf; ++f) {
     PetscInt v[3], g[3];
@@ -339,10 +423,6 @@ PetscErrorCode ElasticSolid::AddTraction(PetscInt face_tag, const PetscReal t[3]
     for (int k = 0; k < 3; ++k)
       for (int d = 0; d < 3; ++d) val[3 * k + d] = t[d] * area / 3.0;
     PetscCall(VecSetValuesBlocked(F, 3, g, val, ADD_VALUES));
-  }
-  if (is) {
-    PetscCall(ISRestoreIndices(is, &pts));
-    PetscCall(ISDestroy(&is));
   }
   PetscCall(VecAssemblyBegin(F));
   PetscCall(VecAssemblyEnd(F));
@@ -513,21 +593,14 @@ PetscErrorCode ElasticSolid::CellStrainStress(Vec u, std::vector<SymTensor> *str
 }
 
 PetscErrorCode ElasticSolid::FaceAverage(PetscInt face_tag, Vec u, PetscReal mean[3]) const {
-  DMLabel faces;
-  IS is = nullptr;
-  const PetscInt *pts = nullptr;
+  std::vector<PetscInt> faces;
   const PetscScalar *a;
-  PetscInt nf = 0;
   PetscReal sum[4] = {0, 0, 0, 0}, tot[4];
   PetscFunctionBeginUser;
   PetscCall(DMGlobalToLocal(dm_, u, INSERT_VALUES, local_));
   PetscCall(VecGetArrayRead(local_, &a));
-  PetscCall(DMGetLabel(dm_, kFaceSets, &faces));
-  if (faces) PetscCall(DMLabelGetStratumIS(faces, face_tag, &is));
-  if (is) {
-    PetscCall(ISGetLocalSize(is, &nf));
-    PetscCall(ISGetIndices(is, &pts));
-  }
+  PetscCall(OwnedFaces(face_tag, &faces));
+  const PetscInt nf = (PetscInt)faces.size(), *pts = faces.data();
   for (PetscInt f = 0; f < nf; ++f) {
     PetscInt v[3], off[3], g;
     PetscReal x[3][3];
@@ -544,10 +617,6 @@ PetscErrorCode ElasticSolid::FaceAverage(PetscInt face_tag, Vec u, PetscReal mea
       sum[d] += area * PetscRealPart(a[off[0] + d] + a[off[1] + d] + a[off[2] + d]) / 3.0;
     sum[3] += area;
   }
-  if (is) {
-    PetscCall(ISRestoreIndices(is, &pts));
-    PetscCall(ISDestroy(&is));
-  }
   PetscCall(VecRestoreArrayRead(local_, &a));
   PetscCallMPI(MPI_Allreduce(sum, tot, 4, MPIU_REAL, MPI_SUM, Comm()));
   PetscCheck(tot[3] > 0, Comm(), PETSC_ERR_ARG_WRONG, "no faces with tag %" PetscInt_FMT " to average over", face_tag);
@@ -556,26 +625,14 @@ PetscErrorCode ElasticSolid::FaceAverage(PetscInt face_tag, Vec u, PetscReal mea
 }
 
 PetscErrorCode ElasticSolid::FaceArea(PetscInt face_tag, PetscReal *area) const {
-  DMLabel faces;
-  IS is = nullptr;
-  const PetscInt *pts = nullptr;
-  PetscInt nf = 0;
+  std::vector<PetscInt> faces;
   PetscReal a = 0;
   PetscFunctionBeginUser;
-  PetscCall(DMGetLabel(dm_, kFaceSets, &faces));
-  if (faces) PetscCall(DMLabelGetStratumIS(faces, face_tag, &is));
-  if (is) {
-    PetscCall(ISGetLocalSize(is, &nf));
-    PetscCall(ISGetIndices(is, &pts));
-  }
-  for (PetscInt f = 0; f < nf; ++f) {
+  PetscCall(OwnedFaces(face_tag, &faces));
+  for (PetscInt f : faces) {
     PetscReal vol;
-    PetscCall(DMPlexComputeCellGeometryFVM(dm_, pts[f], &vol, nullptr, nullptr));
+    PetscCall(DMPlexComputeCellGeometryFVM(dm_, f, &vol, nullptr, nullptr));
     a += vol;
-  }
-  if (is) {
-    PetscCall(ISRestoreIndices(is, &pts));
-    PetscCall(ISDestroy(&is));
   }
   PetscCallMPI(MPI_Allreduce(&a, area, 1, MPIU_REAL, MPI_SUM, Comm()));
   PetscFunctionReturn(0);

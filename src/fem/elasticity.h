@@ -50,6 +50,15 @@ class ElasticSolid {
   // F += ∫ N f dV (body force f in N/m^3). Collective.
   PetscErrorCode AddTraction(PetscInt face_tag, const PetscReal t[3], Vec F) const;
   PetscErrorCode AddBodyForce(const PetscReal f[3], Vec F) const;
+  // F += a total force (N) on body `body` (Cell Sets tag 1 + body) spread over its vertices in
+  // proportion to their lumped mass from that body's cells: the load of the uniform body force
+  // force / V_body. Collective.
+  PetscErrorCode AddBodyLoad(PetscInt body, const PetscReal force[3], Vec F) const;
+  // Mass-weighted mean displacement of body `body` (= its volume mean for uniform ρ; the lumped
+  // and the consistent mass give the same for P1). Collective.
+  PetscErrorCode BodyAverage(PetscInt body, Vec u, PetscReal mean[3]) const;
+  // Volume of body `body` (m^3, collective); its mass is ρ times it.
+  PetscErrorCode BodyVolume(PetscInt body, PetscReal *volume) const;
 
   PetscErrorCode CreateVector(Vec *v) const;
   // Sets v to the values of `prescribed` at constrained dofs and leaves the others (or zeroes them).
@@ -102,6 +111,10 @@ class ElasticSolid {
   PetscErrorCode BuildTables();
   PetscErrorCode Assemble();
   PetscErrorCode FaceVertices(PetscInt face, PetscInt v[3]) const;
+  // The faces tagged `face_tag` that this rank owns (an internal face on a partition boundary is
+  // held by both neighbouring ranks; sums over faces count it once).
+  PetscErrorCode OwnedFaces(PetscInt face_tag, std::vector<PetscInt> *faces) const;
+  PetscErrorCode CheckBody(PetscInt body) const;
 
   DM dm_ = nullptr;
   Material material_;

@@ -1,6 +1,7 @@
 #include "fem/newmark.h"
 
 #include <cmath>
+#include <vector>
 
 namespace lbfe::fem {
 
@@ -13,6 +14,48 @@ TimeIntegrator::~TimeIntegrator() {
   (void)VecDestroy(&a_);
   (void)VecDestroy(&work_);
   (void)VecDestroy(&work2_);
+  (void)VecDestroy(&target_);
+}
+
+PetscErrorCode TimeIntegrator::SetPrescribedDisplacement(Vec g) {
+  PetscFunctionBeginUser;
+  prescribed_set_ = g != nullptr;
+  if (!g) PetscFunctionReturn(0);
+  if (!target_) PetscCall(solid_.CreateVector(&target_));
+  PetscCall(solid_.SetConstrained(target_, g));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode TimeIntegrator::SetPrescribedDisplacement(PrescribedDisplacement g) {
+  PetscFunctionBeginUser;
+  prescribed_fn_ = std::move(g);
+  if (!target_) PetscCall(solid_.CreateVector(&target_));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode TimeIntegrator::ReactionForce(Vec) {
+  PetscFunctionBeginUser;
+  SETERRQ(solid_.Comm(), PETSC_ERR_SUP, "this time integrator does not compute reaction forces");
+}
+
+PetscErrorCode TimeIntegrator::PrescribedTarget() {
+  PetscFunctionBeginUser;
+  if (!target_) PetscCall(solid_.CreateVector(&target_));
+  if (prescribed_fn_)
+    PetscCall(prescribed_fn_(time_ + p_.dt, target_));
+  else if (!prescribed_set_)
+    PetscCall(solid_.SetConstrained(target_, u_));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode TimeIntegrator::InitialConstrainedState() {
+  PetscFunctionBeginUser;
+  if (prescribed_fn_) {
+    PetscCall(prescribed_fn_(0.0, target_));
+    PetscCall(solid_.SetConstrained(u_, target_));
+  }
+  if (!HasPrescribedDisplacement()) PetscCall(solid_.ZeroConstrained(v_));
+  PetscFunctionReturn(0);
 }
 
 PetscErrorCode TimeIntegrator::Energies(PetscReal *kinetic, PetscReal *strain) const {
@@ -47,6 +90,20 @@ PetscErrorCode CheckFinite(Vec u, const char *what, PetscInt step) {
   PetscCall(VecNorm(u, NORM_INFINITY, &n));
   PetscCheck(std::isfinite(n), PetscObjectComm((PetscObject)u), PETSC_ERR_FP,
              "FE %s is not finite at step %" PetscInt_FMT "; the time step is too large or the solve failed", what, step);
+  PetscFunctionReturn(0);
+}
+
+// max |g| over the constrained dofs (collective).
+PetscErrorCode ConstrainedMax(const ElasticSolid &solid, Vec g, PetscReal *gmax) {
+  PetscInt rstart;
+  const PetscScalar *a;
+  PetscReal m = 0;
+  PetscFunctionBeginUser;
+  PetscCall(VecGetOwnershipRange(g, &rstart, nullptr));
+  PetscCall(VecGetArrayRead(g, &a));
+  for (PetscInt i : solid.ConstrainedDofs()) m = PetscMax(m, PetscAbsScalar(a[i - rstart]));
+  PetscCall(VecRestoreArrayRead(g, &a));
+  PetscCallMPI(MPI_Allreduce(&m, gmax, 1, MPIU_REAL, MPI_MAX, solid.Comm()));
   PetscFunctionReturn(0);
 }
 
@@ -95,6 +152,10 @@ class NewmarkIntegrator : public TimeIntegrator {
     KSPConvergedReason reason;
     PetscFunctionBeginUser;
     PetscCall(InitialState(u0, v0));
+    PetscCall(InitialConstrainedState());
+    PetscReal umax;
+    PetscCall(ConstrainedMax(solid_, u_, &umax));
+    lift_ = HasPrescribedDisplacement() || umax > 0;
     // a(0) = M⁻¹ (F - C v - K u) on the free dofs (consistent mass: CG + Jacobi converges in a few
     // dozen iterations, the mass matrix being well conditioned).
     PetscCall(CurrentForce(rhs_));
@@ -136,23 +197,51 @@ class NewmarkIntegrator : public TimeIntegrator {
       PetscCall(VecAXPY(work_, c_[5], a_));
       PetscCall(AddDampingForce(work_, 1.0, rhs_));
     }
-    PetscCall(solid_.SetConstrained(rhs_, u_));
+    // Lifting of u_c = g(t_{n+1}): rhs -= K_eff g_c (g_c: g on the constrained dofs, 0 elsewhere;
+    // K_eff unconstrained, applied as (1 + a1 b) K + (a0 + a1 a) M), then rhs_c = g. Skipped while
+    // the constrained dofs hold an initial displacement of zero (clamps): the lift vanishes.
+    PetscCall(PrescribedTarget());
+    lift_ = lift_ || HasPrescribedDisplacement();
+    if (lift_) {
+      PetscCall(VecZeroEntries(work_));
+      PetscCall(solid_.SetConstrained(work_, target_));
+      PetscCall(MatMult(solid_.Stiffness(), work_, work2_));
+      PetscCall(VecAXPY(rhs_, -(1 + c_[1] * p_.rayleigh_stiffness), work2_));
+      PetscCall(MatMult(solid_.Mass(), work_, work2_));
+      PetscCall(VecAXPY(rhs_, -(c_[0] + c_[1] * p_.rayleigh_mass), work2_));
+    }
+    PetscCall(solid_.SetConstrained(rhs_, target_));
     PetscCall(VecCopy(u_, uold_));
     PetscCall(KSPSolve(ksp_, rhs_, u_));
     PetscCall(KSPGetConvergedReason(ksp_, &reason));
     PetscCheck(reason > 0, solid_.Comm(), PETSC_ERR_NOT_CONVERGED, "Newmark step %" PetscInt_FMT " solve did not converge: %s",
                steps_ + 1, KSPConvergedReasons[reason]);
-    // a_{n+1} into work_, then v and a.
+    // The unit rows give u_c = g up to the solver tolerance; exactly g, so that a_c below is not
+    // a0 (= 1/(βΔt²)) times the solver's residual.
+    PetscCall(solid_.SetConstrained(u_, target_));
+    // a_{n+1} into work_, then v and a (on every dof: at the constrained ones these are the
+    // prescribed motion's Newmark velocity and acceleration, zero for a fixed one).
     PetscCall(VecWAXPY(work_, -1.0, uold_, u_));
     PetscCall(VecScale(work_, c_[0]));
     PetscCall(VecAXPBYPCZ(work_, -c_[2], -c_[3], 1.0, v_, a_));
-    PetscCall(solid_.ZeroConstrained(work_));
     PetscCall(VecAXPBYPCZ(v_, p_.dt * (1 - p_.gamma), p_.dt * p_.gamma, 1.0, a_, work_));
     PetscCall(VecCopy(work_, a_));
     PetscCall(ClearExternalForce());
     ++steps_;
     time_ += p_.dt;
     if (steps_ % 100 == 0) PetscCall(CheckFinite(u_, "displacement", steps_));
+    PetscFunctionReturn(0);
+  }
+
+  PetscErrorCode ReactionForce(Vec R) override {
+    PetscFunctionBeginUser;
+    PetscCall(MatMult(solid_.Mass(), a_, R));
+    PetscCall(MatMultAdd(solid_.Stiffness(), u_, R, R));
+    PetscCall(AddDampingForce(v_, 1.0, R));
+    if (load_) PetscCall(VecAXPY(R, -1.0, load_));
+    PetscCall(VecCopy(R, work_));
+    PetscCall(VecZeroEntries(R));
+    PetscCall(solid_.SetConstrained(R, work_));
     PetscFunctionReturn(0);
   }
 
@@ -166,7 +255,6 @@ class NewmarkIntegrator : public TimeIntegrator {
     PetscCall(solid_.CreateVector(&work2_));
     if (u0) PetscCall(VecCopy(u0, u_));
     if (v0) PetscCall(VecCopy(v0, v_));
-    PetscCall(solid_.ZeroConstrained(v_));
     PetscFunctionReturn(0);
   }
   // out += s C x, C = a M + b K.
@@ -187,6 +275,7 @@ class NewmarkIntegrator : public TimeIntegrator {
   Mat Keff_ = nullptr;
   KSP ksp_ = nullptr;
   Vec rhs_ = nullptr, uold_ = nullptr;
+  bool lift_ = false;  // a prescribed or a non-zero held displacement: lift every step
 };
 
 // Central difference (β = 0) with the lumped mass M_L and mass-proportional damping a M_L:
@@ -217,7 +306,7 @@ class CentralDifferenceIntegrator : public TimeIntegrator {
     PetscCall(solid_.CreateVector(&work2_));
     if (u0) PetscCall(VecCopy(u0, u_));
     if (v0) PetscCall(VecCopy(v0, v_));
-    PetscCall(solid_.ZeroConstrained(v_));
+    PetscCall(InitialConstrainedState());
     PetscCall(Accelerations(v_));
     PetscCall(ClearExternalForce());
     PetscFunctionReturn(0);
@@ -226,7 +315,33 @@ class CentralDifferenceIntegrator : public TimeIntegrator {
   PetscErrorCode Step() override {
     PetscFunctionBeginUser;
     const PetscReal dt = p_.dt;
+    // Constrained dofs: the acceleration over the step that takes u_n to g(t_{n+1}),
+    // a_c = 2 (g - u_n - Δt v_n) / Δt² (zero for a held displacement at rest); the lumped mass
+    // does not couple it to the free dofs, which see g through K u only.
+    PetscCall(PrescribedTarget());
+    {
+      PetscInt rstart;
+      PetscScalar *a;
+      const PetscScalar *u, *v, *g;
+      PetscCall(VecGetOwnershipRange(u_, &rstart, nullptr));
+      PetscCall(VecGetArray(a_, &a));
+      PetscCall(VecGetArrayRead(u_, &u));
+      PetscCall(VecGetArrayRead(v_, &v));
+      PetscCall(VecGetArrayRead(target_, &g));
+      acon_.resize(solid_.ConstrainedDofs().size());
+      size_t k = 0;
+      for (PetscInt i : solid_.ConstrainedDofs()) {
+        const PetscInt j = i - rstart;
+        a[j] = 2 * (g[j] - u[j] - dt * v[j]) / (dt * dt);
+        acon_[k++] = a[j];
+      }
+      PetscCall(VecRestoreArrayRead(target_, &g));
+      PetscCall(VecRestoreArrayRead(v_, &v));
+      PetscCall(VecRestoreArrayRead(u_, &u));
+      PetscCall(VecRestoreArray(a_, &a));
+    }
     PetscCall(VecAXPBYPCZ(u_, dt, 0.5 * dt * dt, 1.0, v_, a_));
+    PetscCall(solid_.SetConstrained(u_, target_));  // exactly g, not g up to rounding
     PetscCall(VecAXPY(v_, (1 - p_.gamma) * dt, a_));
     PetscCall(Accelerations(v_));
     PetscCall(VecAXPY(v_, p_.gamma * dt, a_));
@@ -260,10 +375,39 @@ class CentralDifferenceIntegrator : public TimeIntegrator {
     }
     PetscCall(VecPointwiseMult(a_, work_, inv_mass_));
     PetscCall(VecScale(a_, 1.0 / (1 + p_.gamma * p_.dt * p_.rayleigh_mass)));
+    // Constrained dofs: the step's acceleration carries over (zero before the first step).
+    if (!acon_.empty()) {
+      PetscInt rstart;
+      PetscScalar *a;
+      PetscCall(VecGetOwnershipRange(a_, &rstart, nullptr));
+      PetscCall(VecGetArray(a_, &a));
+      size_t k = 0;
+      for (PetscInt i : solid_.ConstrainedDofs()) a[i - rstart] = acon_[k++];
+      PetscCall(VecRestoreArray(a_, &a));
+    }
     PetscCall(ClearExternalForce());
     PetscFunctionReturn(0);
   }
 
+ public:
+  // R = M_L a + a_R M_L v + K u - F at the constrained dofs.
+  PetscErrorCode ReactionForce(Vec R) override {
+    PetscFunctionBeginUser;
+    PetscCall(VecPointwiseMult(R, solid_.LumpedMass(), a_));
+    if (p_.rayleigh_mass != 0) {
+      PetscCall(VecPointwiseMult(work2_, solid_.LumpedMass(), v_));
+      PetscCall(VecAXPY(R, p_.rayleigh_mass, work2_));
+    }
+    PetscCall(MatMultAdd(solid_.Stiffness(), u_, R, R));
+    if (load_) PetscCall(VecAXPY(R, -1.0, load_));
+    PetscCall(VecCopy(R, work_));
+    PetscCall(VecZeroEntries(R));
+    PetscCall(solid_.SetConstrained(R, work_));
+    PetscFunctionReturn(0);
+  }
+
+ private:
+  std::vector<PetscScalar> acon_;  // constrained accelerations of the current step
   Vec inv_mass_ = nullptr;
   PetscReal dt_crit_ = 0, emax_ = 0;
 };

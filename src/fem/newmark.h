@@ -3,12 +3,19 @@
 //     and reused every step (prefix -fem_: CG + GAMG by default, or a cached Cholesky factorisation
 //     with -fem_ksp_type preonly -fem_pc_type cholesky -fem_pc_factor_mat_solver_type mumps);
 //   central difference (β = 0, γ = ½): explicit with the lumped mass, stable for Δt < 2/ω_max.
-// Damping is Rayleigh, C = a M + b K. Dirichlet dofs keep their initial displacement, zero velocity.
-// F at step n+1 = the fixed load vector + the solid's external force vector (then cleared).
+// Damping is Rayleigh, C = a M + b K. F at step n+1 = the fixed load vector + the solid's external
+// force vector (then cleared).
+// Dirichlet dofs keep their initial displacement at zero velocity, unless a prescribed displacement
+// is given (SetPrescribedDisplacement): then u at the constrained dofs is g(t_{n+1}) after each step,
+// imposed by lifting (Newmark: rhs_free -= K_eff(free, constrained) g, the constrained rows of the
+// factorised K_eff being unit rows), and their velocity and acceleration follow from the Newmark
+// relations (central difference: from u_{n+1} = u_n + Δt v_n + ½Δt² a_n with a constant over the
+// step, exact for a quadratic g).
 #pragma once
 
 #include <petscksp.h>
 
+#include <functional>
 #include <memory>
 
 #include "fem/elasticity.h"
@@ -23,10 +30,16 @@ struct NewmarkParameters {
   PetscReal rayleigh_stiffness = 0.0;  // b (s)
 };
 
+// Fills g with the prescribed displacement at time t (only the constrained dofs are read).
+using PrescribedDisplacement = std::function<PetscErrorCode(PetscReal t, Vec g)>;
+
 class TimeIntegrator {
  public:
   virtual ~TimeIntegrator();
-  // Sets u(0), v(0) (copied) and a(0) = M⁻¹ (F - C v - K u).
+  // Sets u(0), v(0) (copied; null = zero) and a(0) = M⁻¹ (F - C v - K u) on the free dofs, zero on
+  // the constrained ones. Without a prescribed displacement the constrained velocity is zeroed; with
+  // one (set before Initialize) v0 at the constrained dofs is taken as the prescribed velocity at
+  // t = 0, and with a function, u(0) at the constrained dofs is g(0).
   virtual PetscErrorCode Initialize(Vec u0, Vec v0) = 0;
   // Advances one step Δt.
   virtual PetscErrorCode Step() = 0;
@@ -40,15 +53,35 @@ class TimeIntegrator {
   // ½vᵀMv and ½uᵀKu of the current state (J).
   PetscErrorCode Energies(PetscReal *kinetic, PetscReal *strain) const;
 
+  // Prescribed displacement at the constrained dofs for the next step(s): g's values there (copied;
+  // other entries ignored) are u at t_{n+1} and stay the target until changed; null returns to
+  // holding the current displacement. Collective.
+  PetscErrorCode SetPrescribedDisplacement(Vec g);
+  // The same from a function, called with t = t_{n+1} before every step (and t = 0 in Initialize);
+  // an empty function returns to holding the current displacement.
+  PetscErrorCode SetPrescribedDisplacement(PrescribedDisplacement g);
+  bool HasPrescribedDisplacement() const { return prescribed_fn_ || prescribed_set_; }
+  // Forces at the constrained dofs that keep the current state in balance, R = M a + C v + K u - F
+  // with F the fixed load only (zero elsewhere; N per dof). Collective.
+  virtual PetscErrorCode ReactionForce(Vec R);
+
  protected:
   TimeIntegrator(ElasticSolid &solid, const NewmarkParameters &p, Vec load);
   PetscErrorCode CurrentForce(Vec F) const;  // load + external force
   PetscErrorCode ClearExternalForce() const;
+  // target_ := the constrained displacement at t_{n+1} (prescribed, or u_n held).
+  PetscErrorCode PrescribedTarget();
+  // At Initialize: u(0) := g(0) at the constrained dofs with a function; v(0) zeroed there without
+  // a prescribed displacement.
+  PetscErrorCode InitialConstrainedState();
 
   ElasticSolid &solid_;
   NewmarkParameters p_;
   Vec load_ = nullptr;  // not owned; may be null
   Vec u_ = nullptr, v_ = nullptr, a_ = nullptr, work_ = nullptr, work2_ = nullptr;
+  Vec target_ = nullptr;  // prescribed constrained displacement (full vector, free entries unused)
+  PrescribedDisplacement prescribed_fn_;
+  bool prescribed_set_ = false;
   PetscReal time_ = 0;
   PetscInt steps_ = 0;
 };

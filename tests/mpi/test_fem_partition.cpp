@@ -1,10 +1,14 @@
 // FE on 2 ranks: the METIS partition splits the mesh deterministically; the static solution and a
 // few Newmark steps match the 1-rank solution vertex by vertex to the solver tolerance; the surface
-// gathered from both ranks is the whole, closed surface; PT-Scotch also distributes.
+// gathered from both ranks is the whole, closed surface; PT-Scotch also distributes. A cube cut
+// by internal face groups (mirror planes) on 2 ranks: the planes are constrained and counted once,
+// a prescribed-displacement ramp ends at the exact solution, per-body loads and means are global.
 #include <gtest/gtest.h>
 
 #include <array>
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
 #include <map>
 
 #include "fem/cantilever.h"
@@ -172,6 +176,150 @@ TEST(FemPartition, SurfaceFromBothRanksIsTheWholeClosedSurface) {
   PetscReal volume;
   par.Volume(&volume);
   EXPECT_NEAR(flux, volume, 1e-10 * volume);
+}
+
+// Unit cube cut into 8 by the internal planes y, x, z = 1/2 (tags 11, 12, 13; x = 0, 1: 21, 22),
+// written on rank 0 by gmsh's Python API. Collective; false when gmsh is missing.
+bool MakeSplitCube(const std::string &out) {
+  PetscMPIInt rank;
+  int status = 0;
+  MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
+  if (rank == 0) {
+    std::ofstream(out + ".py") << R"(import sys, gmsh
+gmsh.initialize()
+gmsh.option.setNumber("General.Terminal", 0)
+gmsh.option.setNumber("General.NumThreads", 1)
+gmsh.option.setNumber("Mesh.RandomSeed", 1)
+gmsh.option.setNumber("Mesh.MshFileVersion", 4.1)
+gmsh.option.setNumber("Mesh.CharacteristicLengthMax", 0.2)
+boxes = [(3, gmsh.model.occ.addBox(i / 2, j / 2, k / 2, 0.5, 0.5, 0.5)) for i in range(2) for j in range(2) for k in range(2)]
+gmsh.model.occ.fragment(boxes[:1], boxes[1:])
+gmsh.model.occ.synchronize()
+def faces(axis, value, eps=1e-5):
+    lo, hi = [-eps] * 3, [1 + eps] * 3
+    lo[axis], hi[axis] = value - eps, value + eps
+    return [t for _, t in gmsh.model.getEntitiesInBoundingBox(*lo, *hi, dim=2)]
+gmsh.model.addPhysicalGroup(3, [t for _, t in gmsh.model.getEntities(3)], 1)
+for tag, axis, value in [(11, 1, 0.5), (12, 0, 0.5), (13, 2, 0.5), (21, 0, 0.0), (22, 0, 1.0)]:
+    gmsh.model.addPhysicalGroup(2, faces(axis, value), tag)
+gmsh.model.mesh.generate(3)
+gmsh.write(sys.argv[1])
+gmsh.finalize()
+)";
+    status = std::system(
+        (std::string("'") + LBFE_PYTHON + "' '" + out + ".py' '" + out + "' > '" + out + ".log' 2>&1").c_str());
+  }
+  MPI_Bcast(&status, 1, MPI_INT, 0, PETSC_COMM_WORLD);
+  return status == 0;
+}
+
+template <class F>
+void Fill(const ElasticSolid &solid, Vec v, F f) {
+  const PetscScalar *x;
+  PetscScalar *a;
+  PetscInt n;
+  VecGetLocalSize(v, &n);
+  VecGetArrayRead(solid.Coordinates(), &x);
+  VecGetArray(v, &a);
+  for (PetscInt i = 0; i < n; i += 3) f(&x[i], &a[i]);
+  VecRestoreArray(v, &a);
+  VecRestoreArrayRead(solid.Coordinates(), &x);
+}
+
+// The three mid-planes as mirror planes (u_y = 0 on y = ½, u_x on x = ½, u_z on z = ½), x = 0 and
+// x = 1 moved apart by a slow ramp ∓d/2: the end state is u = d (x - ½, -ν (y - ½), -ν (z - ½)).
+// METIS cuts through at least one plane, whose faces both ranks then hold.
+TEST(FemPartition, InternalMirrorPlanesPrescribedRampAndBodyLoadsOnTwoRanks) {
+  const std::string msh = "fem_split_cube_np2.msh";
+  if (!MakeSplitCube(msh)) GTEST_SKIP() << "gmsh (python) unavailable; see " << msh << ".log";
+  DM dm;
+  ASSERT_EQ(lbfe::fem::LoadMesh(PETSC_COMM_WORLD, msh,
+                                {{3, 1, "body_0"}, {2, 11, "y_mid"}, {2, 12, "x_mid"}, {2, 13, "z_mid"}},
+                                lbfe::fem::Partitioner::Metis, &dm),
+            0);
+  ElasticSolid solid;
+  const lbfe::fem::Material m{1e9, 0.3, 1000.0};
+  ASSERT_EQ(solid.Setup(dm, m), 0);
+  PetscInt shared = 0;
+  {
+    DM sdm;
+    DMLabel label;
+    ASSERT_EQ(lbfe::fem::LoadMesh(PETSC_COMM_SELF, msh, {{3, 1, "body_0"}}, lbfe::fem::Partitioner::Metis, &sdm), 0);
+    DMGetLabel(solid.Dm(), lbfe::fem::kFaceSets, &label);
+    for (PetscInt tag = 11; tag <= 13; ++tag) {
+      PetscInt nlocal, nheld, nmesh;
+      DMLabelGetStratumSize(label, tag, &nlocal);
+      MPI_Allreduce(&nlocal, &nheld, 1, MPIU_INT, MPI_SUM, PETSC_COMM_WORLD);
+      ASSERT_EQ(lbfe::fem::CountTagged(sdm, 2, tag, &nmesh), 0);
+      EXPECT_GE(nheld, nmesh);
+      shared += nheld - nmesh;
+    }
+    DMDestroy(&sdm);
+  }
+  EXPECT_GT(shared, 0) << "some mid-plane faces lie on the partition boundary";
+  ASSERT_EQ(solid.AddDirichlet(11, {false, true, false}), 0);
+  ASSERT_EQ(solid.AddDirichlet(12, {true, false, false}), 0);
+  ASSERT_EQ(solid.AddDirichlet(13, {false, false, true}), 0);
+  ASSERT_EQ(solid.AddDirichlet(21, {true, false, false}), 0);
+  ASSERT_EQ(solid.AddDirichlet(22, {true, false, false}), 0);
+  {
+    std::vector<PetscInt> want;
+    const PetscScalar *x;
+    PetscInt rstart, rend;
+    VecGetOwnershipRange(solid.Coordinates(), &rstart, &rend);
+    VecGetArrayRead(solid.Coordinates(), &x);
+    for (PetscInt i = rstart; i < rend; ++i) {
+      const double X = x[i - rstart];
+      if (std::abs(X - 0.5) < 1e-12 || (i % 3 == 0 && (std::abs(X) < 1e-12 || std::abs(X - 1) < 1e-12)))
+        want.push_back(i);
+    }
+    VecRestoreArrayRead(solid.Coordinates(), &x);
+    EXPECT_EQ(solid.ConstrainedDofs(), want);
+  }
+  for (PetscInt tag = 11; tag <= 13; ++tag) {
+    PetscReal area;
+    ASSERT_EQ(solid.FaceArea(tag, &area), 0);
+    EXPECT_NEAR(area, 1.0, 1e-12) << "tag " << tag << ": a face held by both ranks counts once";
+  }
+  const double d = 1e-3, T = 0.4;
+  Vec exact;
+  solid.CreateVector(&exact);
+  Fill(solid, exact, [&](const PetscScalar *x, PetscScalar *u) {
+    u[0] = d * (x[0] - 0.5), u[1] = -m.nu * d * (x[1] - 0.5), u[2] = -m.nu * d * (x[2] - 0.5);
+  });
+  lbfe::fem::NewmarkParameters p;
+  p.dt = 2e-3;
+  std::unique_ptr<lbfe::fem::TimeIntegrator> ti;
+  ASSERT_EQ(lbfe::fem::CreateIntegrator(solid, p, nullptr, &ti), 0);
+  ASSERT_EQ(ti->SetPrescribedDisplacement([&](PetscReal t, Vec G) -> PetscErrorCode {
+    const double tau = std::min(t / T, 1.0), s = tau - std::sin(2 * PETSC_PI * tau) / (2 * PETSC_PI);
+    Fill(solid, G, [&](const PetscScalar *x, PetscScalar *u) { u[0] = s * d * (x[0] - 0.5), u[1] = u[2] = 0; });
+    return 0;
+  }),
+            0);
+  ASSERT_EQ(ti->Initialize(nullptr, nullptr), 0);
+  for (int k = 0; k < (int)std::lround(T / p.dt); ++k) ASSERT_EQ(ti->Step(), 0);
+  Vec diff;
+  PetscReal err, mean[3];
+  VecDuplicate(exact, &diff);
+  VecWAXPY(diff, -1.0, exact, ti->Displacement());
+  VecNorm(diff, NORM_INFINITY, &err);
+  EXPECT_LT(err, 1e-6 * d);
+  ASSERT_EQ(solid.FaceAverage(11, ti->Displacement(), mean), 0);
+  EXPECT_LT(std::abs(mean[1]), 1e-12 * d) << "u_y = 0 on the y mirror plane";
+  // Per-body load and mean over both ranks.
+  const PetscReal force[3] = {1.0, -2.0, 3.0};
+  VecZeroEntries(diff);
+  ASSERT_EQ(solid.AddBodyLoad(0, force, diff), 0);
+  for (int k = 0; k < 3; ++k) {
+    PetscReal sum;
+    VecStrideSum(diff, k, &sum);
+    EXPECT_NEAR(sum, force[k], 1e-12 * std::abs(force[k]));
+  }
+  ASSERT_EQ(solid.BodyAverage(0, solid.Coordinates(), mean), 0);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(mean[k], 0.5, 1e-12) << "the cube's centroid";
+  VecDestroy(&diff);
+  VecDestroy(&exact);
 }
 
 }  // namespace

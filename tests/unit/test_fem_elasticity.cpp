@@ -1,9 +1,12 @@
 // P1 elasticity on the committed irregular cube mesh: rigid-body modes in the kernel of K, mass
 // totals, the traction patch test (uniaxial stress reproduced exactly), the outward surface; and
-// the beam references.
+// the beam references; a Dirichlet condition on an internal face group (a mirror-symmetry plane
+// through the body, generated with gmsh).
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
 
 #include "fem/beam.h"
 #include "fem/elasticity.h"
@@ -176,6 +179,144 @@ TEST(FemSurface, AddedNodalForcesReachTheExternalForceVector) {
   EXPECT_NE(surface.AddNodalForces({g}, {1, 2}), 0) << "3 values per vertex";
   EXPECT_NE(surface.AddNodalForces({-1}, {1, 2, 3}), 0) << "bad vertex id";
   PetscPopErrorHandler();
+}
+
+// Unit cube cut by the internal plane y = 1/2 (two fragment volumes, one body): faces tagged 11 on
+// the plane (each between two tets), 21/22/23/25 on x = 0, x = 1, y = 0, z = 0. Written by gmsh's
+// Python API; false when python or gmsh is missing.
+bool MakeSplitCube(const std::string &out) {
+  const std::string script = out + ".py";
+  std::ofstream(script) << R"(import sys, gmsh
+gmsh.initialize()
+gmsh.option.setNumber("General.Terminal", 0)
+gmsh.option.setNumber("General.NumThreads", 1)
+gmsh.option.setNumber("Mesh.RandomSeed", 1)
+gmsh.option.setNumber("Mesh.MshFileVersion", 4.1)
+gmsh.option.setNumber("Mesh.CharacteristicLengthMax", 0.25)
+a = gmsh.model.occ.addBox(0, 0, 0, 1, 0.5, 1)
+b = gmsh.model.occ.addBox(0, 0.5, 0, 1, 0.5, 1)
+gmsh.model.occ.fragment([(3, a)], [(3, b)])
+gmsh.model.occ.synchronize()
+def faces(axis, value, eps=1e-5):
+    lo, hi = [-eps] * 3, [1 + eps] * 3
+    lo[axis], hi[axis] = value - eps, value + eps
+    return [t for _, t in gmsh.model.getEntitiesInBoundingBox(*lo, *hi, dim=2)]
+gmsh.model.addPhysicalGroup(3, [t for _, t in gmsh.model.getEntities(3)], 1)
+for tag, axis, value in [(11, 1, 0.5), (21, 0, 0.0), (22, 0, 1.0), (23, 1, 0.0), (25, 2, 0.0)]:
+    gmsh.model.addPhysicalGroup(2, faces(axis, value), tag)
+gmsh.model.mesh.generate(3)
+gmsh.write(sys.argv[1])
+gmsh.finalize()
+)";
+  const std::string cmd = std::string("'") + LBFE_PYTHON + "' '" + script + "' '" + out + "' > '" + out + ".log' 2>&1";
+  return std::system(cmd.c_str()) == 0;
+}
+
+// u_y = 0 on the internal plane y = 1/2, u_x = 0 on x = 0, u_z = 0 on z = 0, traction σ on x = 1:
+// the constrained dofs are exactly the plane's y components (and the faces' normal ones), and the
+// solution is uniaxial stress about the plane, u = (σ x, -ν σ (y - ½), -ν σ z) / E, exact for P1.
+TEST(FemElasticity, DirichletOnAnInternalFaceGroupFixesThePlane) {
+  const std::string msh = "fem_split_cube.msh";
+  if (!MakeSplitCube(msh)) GTEST_SKIP() << "gmsh (python) unavailable; see " << msh << ".log";
+  DM dm;
+  ASSERT_EQ(lbfe::fem::LoadMesh(PETSC_COMM_WORLD, msh, {{3, 1, "body_0"}, {2, 11, "mid_plane"}},
+                                lbfe::fem::Partitioner::Metis, &dm),
+            0);
+  // The plane's faces are interior: two cells each.
+  {
+    DMLabel label;
+    IS is;
+    const PetscInt *pts;
+    PetscInt n;
+    DMGetLabel(dm, lbfe::fem::kFaceSets, &label);
+    DMLabelGetStratumIS(label, 11, &is);
+    ASSERT_TRUE(is);
+    ISGetLocalSize(is, &n);
+    ASSERT_GT(n, 8);
+    ISGetIndices(is, &pts);
+    for (PetscInt f = 0; f < n; ++f) {
+      PetscInt support;
+      DMPlexGetSupportSize(dm, pts[f], &support);
+      EXPECT_EQ(support, 2) << "face " << pts[f];
+    }
+    ISRestoreIndices(is, &pts);
+    ISDestroy(&is);
+  }
+  ElasticSolid solid;
+  ASSERT_EQ(solid.Setup(dm, kSteel), 0);
+  ASSERT_EQ(solid.AddDirichlet(11, {false, true, false}), 0);
+  ASSERT_EQ(solid.AddDirichlet(21, {true, false, false}), 0);
+  ASSERT_EQ(solid.AddDirichlet(25, {false, false, true}), 0);
+  // Constrained = {x dof: X = 0} ∪ {y dof: Y = ½} ∪ {z dof: Z = 0}, nothing else.
+  {
+    std::vector<PetscInt> want;
+    const PetscScalar *x;
+    PetscInt rstart, rend;
+    VecGetOwnershipRange(solid.Coordinates(), &rstart, &rend);
+    VecGetArrayRead(solid.Coordinates(), &x);
+    const double plane[3] = {0.0, 0.5, 0.0};
+    for (PetscInt i = rstart; i < rend; ++i)
+      if (std::abs(x[i - rstart] - plane[i % 3]) < 1e-12) want.push_back(i);
+    VecRestoreArrayRead(solid.Coordinates(), &x);
+    EXPECT_EQ(solid.ConstrainedDofs(), want);
+  }
+  PetscReal area;
+  ASSERT_EQ(solid.FaceArea(11, &area), 0);
+  EXPECT_NEAR(area, 1.0, 1e-12) << "each plane face counted once";
+  const PetscReal sigma = 1e6, t[3] = {sigma, 0, 0};
+  Vec F, u, exact;
+  solid.CreateVector(&F);
+  solid.CreateVector(&u);
+  solid.CreateVector(&exact);
+  ASSERT_EQ(solid.AddTraction(22, t, F), 0);
+  ASSERT_EQ(solid.SolveStatic(F, u, 1e-13), 0);
+  const PetscReal E = kSteel.E, nu = kSteel.nu;
+  Fill(solid, exact, [&](const PetscScalar *x, PetscScalar *v) {
+    v[0] = sigma * x[0] / E, v[1] = -nu * sigma * (x[1] - 0.5) / E, v[2] = -nu * sigma * x[2] / E;
+  });
+  PetscReal scale, err, mean[3];
+  VecNorm(exact, NORM_INFINITY, &scale);
+  ASSERT_EQ(solid.FaceAverage(11, u, mean), 0);
+  EXPECT_LT(std::abs(mean[1]), 1e-12 * scale) << "u_y = 0 on the plane";
+  EXPECT_NEAR(mean[0], sigma * 0.5 / E, 1e-10 * scale);
+  VecAXPY(u, -1.0, exact);
+  VecNorm(u, NORM_INFINITY, &err);
+  EXPECT_LT(err, 1e-10 * scale);
+  VecDestroy(&F);
+  VecDestroy(&u);
+  VecDestroy(&exact);
+}
+
+// Static lifting with a non-zero prescribed displacement: u_x = d on x = 1 (x, y, z = 0 symmetry
+// planes) is uniaxial strain, u = (d x, -ν d y, -ν d z), exact for P1.
+TEST(FemElasticity, StaticSolveLiftsAPrescribedDisplacement) {
+  ElasticSolid solid;
+  LoadCube(&solid);
+  ASSERT_EQ(solid.AddDirichlet(21, {true, false, false}), 0);
+  ASSERT_EQ(solid.AddDirichlet(23, {false, true, false}), 0);
+  ASSERT_EQ(solid.AddDirichlet(25, {false, false, true}), 0);
+  ASSERT_EQ(solid.AddDirichlet(22, {true, false, false}), 0);
+  const double d = 2e-4, nu = kSteel.nu;
+  Vec F, u, exact;
+  solid.CreateVector(&F);
+  solid.CreateVector(&u);
+  solid.CreateVector(&exact);
+  Fill(solid, exact,
+       [&](const PetscScalar *x, PetscScalar *v) { v[0] = d * x[0], v[1] = -nu * d * x[1], v[2] = -nu * d * x[2]; });
+  // u on entry: the prescribed values at the constrained dofs and garbage elsewhere (ignored).
+  Fill(solid, u, [&](const PetscScalar *x, PetscScalar *v) {
+    v[0] = d * x[0] + (x[0] > 0 && x[0] < 1 ? 7.0 : 0.0), v[1] = 3.0 * (x[1] > 0), v[2] = 0;
+  });
+  ASSERT_EQ(solid.SolveStatic(F, u, 1e-13), 0);
+  PetscReal err, es;
+  solid.StrainEnergy(u, &es);
+  VecAXPY(u, -1.0, exact);
+  VecNorm(u, NORM_INFINITY, &err);
+  EXPECT_LT(err, 1e-9 * d);
+  EXPECT_NEAR(es, 0.5 * kSteel.E * d * d, 1e-8 * 0.5 * kSteel.E * d * d) << "½ E ε² V";
+  VecDestroy(&F);
+  VecDestroy(&u);
+  VecDestroy(&exact);
 }
 
 TEST(FemBeam, TimoshenkoFrequencyTendsToEulerBernoulliWhenSlender) {
