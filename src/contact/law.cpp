@@ -6,17 +6,17 @@ PetscErrorCode ReadContactLaw(OptionsBlock &opts, const ContactScales &scales, C
   PetscReal sc = scales.default_sc, sigma = scales.default_sigma, amp = scales.default_amplitude, q = 1.0,
             min_gap = 0.01;
   PetscFunctionBeginUser;
-  PetscCall(opts.Real("contact_sc", "contact repulsion onset gap s_c, in units of the scene's contact length", &sc, 0,
+  PetscCall(opts.Real("-contact_sc", "contact repulsion onset gap s_c, in units of the scene's contact length", &sc, 0,
                       PETSC_MAX_REAL, true));
-  PetscCall(opts.Real("contact_sigma", "contact repulsion decay length, in units of the scene's contact length",
+  PetscCall(opts.Real("-contact_sigma", "contact repulsion decay length, in units of the scene's contact length",
                       &sigma, 0, PETSC_MAX_REAL, true));
-  PetscCall(opts.Real("contact_amplitude",
+  PetscCall(opts.Real("-contact_amplitude",
                       "contact repulsion amplitude A, in units of the scene's contact stress (the onset stiffness "
                       "is A/sigma)",
                       &amp, 0, PETSC_MAX_REAL, true));
-  PetscCall(opts.Real("contact_q", "lubrication multiplier q (1: Reynolds' pressure integrated over the area)", &q, 0,
+  PetscCall(opts.Real("-contact_q", "lubrication multiplier q (1: Reynolds' pressure integrated over the area)", &q, 0,
                       10));
-  PetscCall(opts.Real("contact_min_gap", "gap (lattice spacings) below which the lubrication term is clipped",
+  PetscCall(opts.Real("-contact_min_gap", "gap (lattice spacings) below which the lubrication term is clipped",
                       &min_gap, 0, 1, true, true));
   law->sc = sc * scales.length;
   law->sigma = sigma * scales.length;

@@ -16,7 +16,10 @@
 // The repulsion here is continuous at s_c (Ding & Aidun's A exp((s_c - s)/sigma) jumps by A there,
 // which makes a static equilibrium at s = s_c ambiguous); its stiffness at the onset is
 // k_n = A / sigma (Pa/m), the number that decides both accuracy (the gap moves by about p / k_n
-// under a traction p) and the stable time step.
+// under a traction p) and the stable time step. Below the gap where the repulsion reaches
+// kLinearRatio A it continues linearly with the slope it has there (C1), so that a deep
+// interpenetration (a start from a displaced plate, a large step) meets a stiff spring, not an
+// overflowing exponential; an equilibrium at tractions below kLinearRatio A never sees it.
 #pragma once
 
 #include <petscsys.h>
@@ -40,10 +43,19 @@ struct ContactLaw {
   double Reach() const { return std::fmax(amplitude > 0 ? sc : 0.0, Lubricated() ? cutoff : 0.0); }
   bool Lubricated() const { return viscosity > 0 && cutoff > 0; }
 
-  double Repulsion(double s) const { return (amplitude > 0 && s < sc) ? amplitude * std::expm1((sc - s) / sigma) : 0.0; }
+  static constexpr double kLinearRatio = 100.0;
+  // The gap below which the repulsion is linear.
+  double LinearGap() const { return sc - sigma * std::log1p(kLinearRatio); }
+  double Repulsion(double s) const {
+    if (amplitude <= 0 || s >= sc) return 0.0;
+    const double sl = LinearGap();
+    if (s >= sl) return amplitude * std::expm1((sc - s) / sigma);
+    return amplitude * (kLinearRatio + (1 + kLinearRatio) * (sl - s) / sigma);
+  }
   // d p_rep / d(-s): traction per unit closing of the gap.
   double RepulsionStiffness(double s) const {
-    return (amplitude > 0 && s < sc) ? amplitude / sigma * std::exp((sc - s) / sigma) : 0.0;
+    if (amplitude <= 0 || s >= sc) return 0.0;
+    return amplitude / sigma * std::exp((sc - std::fmax(s, LinearGap())) / sigma);
   }
   // Lubrication traction per unit approach speed (stress x time / length), curvature sum lambda.
   double LubricationCoefficient(double s, double lambda) const {

@@ -53,6 +53,9 @@ PetscErrorCode SolidContact::Gather() {
         geometry_.tri[t][k] = static_cast<PetscInt>(it - snapshot_.vertices.begin());
       }
       geometry_.body[t] = st.body;
+      if (vertex_body_.size() != nv) vertex_body_.assign(nv, 0);
+      for (int k = 0; k < 3; ++k) vertex_body_[geometry_.tri[t][k]] = st.body;
+      nbodies_ = std::max(nbodies_, st.body + 1);
       const bool part = !takes_part_ || takes_part_(st.face_tag);
       geometry_.target[t] = part;
       geometry_.probe[t] = part && st.owner == rank_;
@@ -61,7 +64,7 @@ PetscErrorCode SolidContact::Gather() {
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode SolidContact::Apply(Vec force) {
+PetscErrorCode SolidContact::Apply(Vec force, bool to_solid) {
   const double t0 = MPI_Wtime();
   PetscFunctionBeginUser;
   PetscCall(Gather());
@@ -74,7 +77,7 @@ PetscErrorCode SolidContact::Apply(Vec force) {
     ids_.push_back(snapshot_.vertices[i]);
     forces_.insert(forces_.end(), f.begin(), f.end());
   }
-  PetscCall(surface_->AddNodalForces(ids_, forces_));
+  if (to_solid) PetscCall(surface_->AddNodalForces(ids_, forces_));
   if (force) {
     std::vector<PetscScalar> vals(forces_.begin(), forces_.end());
     PetscCall(VecSetValuesBlocked(force, (PetscInt)ids_.size(), ids_.data(), vals.data(), ADD_VALUES));
@@ -89,6 +92,16 @@ PetscErrorCode SolidContact::Apply(Vec force) {
   if (np) PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, sums.data(), (int)sums.size(), MPI_DOUBLE, MPI_SUM, comm_));
   for (size_t p = 0; p < np; ++p)
     for (int a = 0; a < 3; ++a) totals_.plane_force[p][a] = sums[3 * p + a];
+  std::vector<double> bf(3 * nbodies_, 0.0);
+  for (size_t i = 0; i < result_.force.size(); ++i)
+    for (int a = 0; a < 3; ++a) bf[3 * vertex_body_[i] + a] += result_.force[i][a];
+  PetscInt nb = nbodies_;
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &nb, 1, MPIU_INT, MPI_MAX, comm_));
+  bf.resize(3 * nb, 0.0);
+  if (nb) PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, bf.data(), (int)bf.size(), MPI_DOUBLE, MPI_SUM, comm_));
+  totals_.body_force.assign(nb, Vec3{0, 0, 0});
+  for (PetscInt b = 0; b < nb; ++b)
+    for (int a = 0; a < 3; ++a) totals_.body_force[b][a] = bf[3 * b + a];
   double mm[2] = {result_.min_gap, -result_.max_traction};
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, mm, 2, MPI_DOUBLE, MPI_MIN, comm_));
   totals_.min_gap = mm[0];
@@ -101,14 +114,15 @@ PetscErrorCode SolidContact::Apply(Vec force) {
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode SolidContact::AddTangent(Mat A) const {
+PetscErrorCode SolidContact::AddTangent(Mat A, double scale) const {
   PetscFunctionBeginUser;
   for (size_t i = 0; i < result_.stiffness.size(); ++i) {
     const auto &k = result_.stiffness[i];
     if (k[0] == 0 && k[1] == 0 && k[2] == 0) continue;
     const PetscInt g = snapshot_.vertices[i];
     const PetscInt idx[3] = {3 * g, 3 * g + 1, 3 * g + 2};
-    const PetscScalar block[9] = {k[0], k[3], k[5], k[3], k[1], k[4], k[5], k[4], k[2]};
+    PetscScalar block[9] = {k[0], k[3], k[5], k[3], k[1], k[4], k[5], k[4], k[2]};
+    for (auto &b : block) b *= scale;
     PetscCall(MatSetValues(A, 3, idx, 3, idx, block, ADD_VALUES));
   }
   PetscCall(MatAssemblyBegin(A, MAT_FINAL_ASSEMBLY));

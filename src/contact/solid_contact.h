@@ -24,6 +24,7 @@ namespace lbfe::contact {
 // Totals of the last evaluation over all ranks.
 struct ContactTotals {
   std::vector<Vec3> plane_force;  // force of the bodies on each plane
+  std::vector<Vec3> body_force;   // contact force on each body (planes' and other bodies')
   double min_gap = PETSC_MAX_REAL;
   double max_traction = 0;
   PetscInt active = 0, probes = 0;
@@ -36,11 +37,12 @@ class SolidContact {
   PetscErrorCode Setup(fem::SolidSurface &surface, const ContactSetup &setup,
                        std::function<bool(PetscInt)> takes_part = nullptr);
   // Collective. Gathers the surface, evaluates the contact forces, adds them to the solid's
-  // external force (for its next step) and, when `force` is given, into `force` too (assembled).
-  PetscErrorCode Apply(Vec force = nullptr);
+  // external force (for its next step, unless `to_solid` is false) and, when `force` is given, into
+  // `force` too (assembled).
+  PetscErrorCode Apply(Vec force = nullptr, bool to_solid = true);
   // Collective. Adds the lumped contact tangent of the last Apply into A (3x3 blocks on the vertex
   // dofs; the blocks must be in A's pattern, as the diagonal blocks of the stiffness are).
-  PetscErrorCode AddTangent(Mat A) const;
+  PetscErrorCode AddTangent(Mat A, double scale = 1.0) const;
   const ContactTotals &Totals() const { return totals_; }
   SurfaceContact &Geometry() { return contact_; }
   // The smallest reference-surface mass per area over the contact triangles' vertices
@@ -63,6 +65,8 @@ class SolidContact {
   ContactResult result_;
   ContactTotals totals_;
   std::vector<PetscInt> ids_;
+  std::vector<PetscInt> vertex_body_;  // per snapshot vertex
+  PetscInt nbodies_ = 0;
   std::vector<double> forces_;
   double max_curvature_ = 0;
   double seconds_ = 0;

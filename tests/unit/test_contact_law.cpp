@@ -77,6 +77,11 @@ TEST(ContactLaw, RepulsionIsContinuousAndCarriesTractionAtTheEquilibriumGap) {
   const double s = 0.02, h = 1e-7;
   EXPECT_NEAR(law.RepulsionStiffness(s), (law.Repulsion(s - h) - law.Repulsion(s + h)) / (2 * h),
               1e-6 * law.RepulsionStiffness(s));
+  // Beyond kLinearRatio A the repulsion goes on linearly, continuous with a continuous slope.
+  const double sl = law.LinearGap();
+  EXPECT_NEAR(law.Repulsion(sl), ContactLaw::kLinearRatio * law.amplitude, 1e-9);
+  EXPECT_NEAR(law.Repulsion(sl - 1e-9), law.Repulsion(sl) + 1e-9 * law.RepulsionStiffness(sl), 1e-9);
+  EXPECT_NEAR(law.Repulsion(sl - 1.0) - law.Repulsion(sl - 2.0), -law.RepulsionStiffness(sl), 1e-6);
 }
 
 TEST(ContactLaw, LubricationVanishesAtTheCutoffAndIsClippedBelowTheMinimumGap) {
