@@ -36,7 +36,9 @@ Kinds
 ``sphere``      ``--diameter D [--centre X Y Z | --centres X Y Z [X Y Z ...]] [--cut x|y|z ...]
                 [--refine-at X Y Z ... --refine-size H [--refine-radius R] [--refine-growth G]]``.
                 Several centres give several bodies (K in the order given; they may touch, not
-                overlap). ``--cut x`` keeps the half x >= centre_x of every sphere (an OCC
+                overlap). ``--cut x`` keeps the half x >= centre_x of every sphere (with
+                ``--cut-toward X Y Z``: the half on that point's side, so two touching spheres keep
+                their facing halves) (an OCC
                 intersection with a box), likewise y and z; the cut faces are ``symmetry_x`` /
                 ``_y`` / ``_z`` (all bodies' in one group), the remaining curved surface
                 ``lateral_K``. ``--refine-at`` (repeatable) refines around points, through a gmsh
@@ -141,6 +143,7 @@ class MeshSpec:
     refine_radius: float = 0.0          # ... held within this distance of them ...
     refine_growth: float = REFINE_GROWTH  # ... then growing with this slope to `size`
     cuts: tuple[str, ...] = ()          # sphere symmetry cuts: "x", "y", "z" (keep >= centre)
+    cut_toward: tuple[float, float, float] | None = None  # keep the half toward this point instead
 
 
 def element_size(reference: float, elements_across: float | None, lfea: float | None, dx: float | None) -> float:
@@ -436,7 +439,8 @@ def _build_spheres(spec: MeshSpec) -> list[tuple[int, int]]:
             lo = [ci - m for ci in c]
             ext = [2.0 * m] * 3
             for a in cut_axes:
-                lo[a], ext[a] = c[a], m
+                high = spec.cut_toward is None or spec.cut_toward[a] >= c[a]
+                lo[a], ext[a] = (c[a], m) if high else (c[a] - m, m)
             out, _ = occ.intersect([(3, v)], [(3, occ.addBox(*lo, *ext))])
             cut = [t for dim, t in out if dim == 3]
             if len(cut) != 1:
@@ -615,10 +619,14 @@ def sphere_spec(args: argparse.Namespace) -> MeshSpec:
             raise MeshError(f"--refine-growth {args.refine_growth} must be positive")
     elif args.refine_size is not None:
         raise MeshError("--refine-size needs at least one --refine-at X Y Z")
+    toward = tuple(args.cut_toward) if args.cut_toward else None
+    if toward is not None and not cuts:
+        raise MeshError("--cut-toward needs at least one --cut")
     if not points:
-        return MeshSpec("sphere", h, spheres=[(c, d) for c in centres], cuts=cuts)
-    return MeshSpec("sphere", h, spheres=[(c, d) for c in centres], cuts=cuts, refine_points=points,
-                    refine_size=args.refine_size, refine_radius=args.refine_radius, refine_growth=args.refine_growth)
+        return MeshSpec("sphere", h, spheres=[(c, d) for c in centres], cuts=cuts, cut_toward=toward)
+    return MeshSpec("sphere", h, spheres=[(c, d) for c in centres], cuts=cuts, cut_toward=toward,
+                    refine_points=points, refine_size=args.refine_size, refine_radius=args.refine_radius,
+                    refine_growth=args.refine_growth)
 
 
 def spec_from_args(args: argparse.Namespace) -> MeshSpec:
@@ -704,6 +712,9 @@ def parser() -> argparse.ArgumentParser:
                     help="several spheres: X Y Z triples (body K = K-th triple)")
     sp.add_argument("--cut", action="append", choices=("x", "y", "z"),
                     help="keep the half x >= centre_x (y, z); the cut face is symmetry_x (11, 12, 13); repeatable")
+    sp.add_argument("--cut-toward", type=float, nargs=3, metavar=("X", "Y", "Z"),
+                    help="each sphere keeps, of every cut, the half on the side of this point (two spheres "
+                         "touching at it keep their facing halves)")
     sp.add_argument("--refine-at", type=float, nargs=3, action="append", metavar=("X", "Y", "Z"),
                     help="refine around this point (repeatable)")
     sp.add_argument("--refine-size", type=float, help="element size H at the refine points")

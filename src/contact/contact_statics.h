@@ -13,6 +13,8 @@
 #include "contact/solid_contact.h"
 #include "fem/elasticity.h"
 
+#include <vector>
+
 namespace lbfe::contact {
 
 struct StaticsParameters {
@@ -21,6 +23,7 @@ struct StaticsParameters {
   PetscInt refresh_interval = 5;  // iterations between tangent refreshes after the first few
   PetscInt newton_iterations = 10;  // the first iterations refresh the tangent every time
   PetscReal tangent_scale = 2.0;
+  PetscInt anderson_depth = 6;  // Anderson mixing over this many steps (0: plain iteration)
   bool monitor = false;  // print each iteration
 };
 
@@ -42,6 +45,9 @@ class ContactStatics {
 
  private:
   PetscErrorCode Factor(Vec u);
+  PetscErrorCode Map(Vec F, Vec u, Vec G);
+  PetscErrorCode Mix(Vec G, Vec f, Vec u);
+  void ClearHistory();
   PetscErrorCode Residual(Vec F, Vec u, Vec fc, PetscReal *r);
 
   fem::ElasticSolid *solid_ = nullptr;
@@ -52,6 +58,9 @@ class ContactStatics {
   KSP ksp_ = nullptr;
   Vec fc_ = nullptr, rhs_ = nullptr, lift_ = nullptr, work_ = nullptr, next_ = nullptr;
   PetscInt factorizations_ = 0;
+  Vec G_ = nullptr, f_ = nullptr, Gprev_ = nullptr, fprev_ = nullptr;
+  std::vector<Vec> dG_, df_;
+  bool have_previous_ = false;
 };
 
 }  // namespace lbfe::contact

@@ -62,7 +62,7 @@ class HertzScene : public Scene {
     scales.length = h_contact_;
     scales.stress = pair_.PeakPressure(fmax);
     scales.default_sc = 0.05;
-    scales.default_sigma = 0.002;
+    scales.default_sigma = 0.01;
     scales.default_amplitude = 0.5;
     PetscCall(contact::ReadContactLaw(opts, scales, &law_));
     PetscCall(opts.End());
@@ -179,7 +179,7 @@ class HertzScene : public Scene {
   // The mesh at the contact resolves the smallest contact radius with about 8 elements.
   double ContactSize(double fmin) const {
     const double h_far = diameter_ / elements_across_;
-    return std::min(h_far / refinement_, pair_.Radius(fmin) / 4);
+    return std::min(h_far / refinement_, pair_.Radius(fmin) / 3);
   }
 
   PetscErrorCode CheckSmallStrain(RunContext &ctx) const {
@@ -202,14 +202,15 @@ class HertzScene : public Scene {
       return o.str();
     };
     std::vector<std::string> args = {"sphere", "--diameter", str(diameter_), "--elements-across", str(elements_across_),
-                                     "--refine-size", str(h_contact_), "--refine-radius", str(3 * pair_.Radius(fmax)),
+                                     "--refine-size", str(h_contact_), "--refine-radius", str(2 * pair_.Radius(fmax)),
                                      "--cut", "x", "--cut", "y"};
     if (geometry_ == 0) {
       args.insert(args.end(), {"--centres", "0", "0", "0", "--cut", "z", "--refine-at", "0", "0", str(R)});
     } else {
       // Lower sphere: its upper half; upper sphere: its lower half; touching at the origin.
       args.insert(args.end(),
-                  {"--centres", "0", "0", str(-R), "0", "0", str(R), "--cut", "z", "--refine-at", "0", "0", "0"});
+                  {"--centres", "0", "0", str(-R), "0", "0", str(R), "--cut", "z", "--cut-toward", "0", "0", "0",
+                   "--refine-at", "0", "0", "0"});
     }
     return args;
   }
