@@ -200,9 +200,11 @@ def stack_fibres(d: float, s: float, layers: int, arrangement: str, fibres_per_l
     return fibres
 
 
-def column_fibres(d: float, s: float, layers: int, arrangement: str, z0: float = 0.0) -> list[Fibre]:
+def column_fibres(d: float, s: float, layers: int, arrangement: str, z0: float = 0.0,
+                  gap: float = 0.0) -> list[Fibre]:
     """The column's fibres: the axes of stack_fibre_axes (one fibre per layer), each spanning
-    [a0, a0 + s] along its axis, a0 = geometry.column_span_start(arrangement, s)."""
+    [a0, a0 + s] along its axis, a0 = geometry.column_span_start(arrangement, s); with a layer gap
+    g, layer l is raised by l g (pitch d + g: the contact law's onset gap between touching layers)."""
     try:
         axes = geometry.stack_fibre_axes(d, s, layers, arrangement, 1, z0)
         a0 = geometry.column_span_start(arrangement, s)
@@ -213,6 +215,7 @@ def column_fibres(d: float, s: float, layers: int, arrangement: str, z0: float =
         axis = (1.0, 0.0, 0.0) if f.direction == 0 else (0.0, 1.0, 0.0)
         start = list(f.centre)
         start[f.direction] = a0
+        start[2] += f.layer * gap
         fibres.append(Fibre(tuple(start), axis, d, s))
     return fibres
 
@@ -641,7 +644,9 @@ def spec_from_args(args: argparse.Namespace) -> MeshSpec:
         return MeshSpec(kind, element_size(args.d, args.elements_across, args.lfea, args.dx), fibres=fibres,
                         mesher=args.mesher, layer_ratio=_layer_ratio(args))
     if kind == "column":
-        fibres = column_fibres(args.d, args.s, args.layers, args.arrangement, args.z0)
+        if not (args.layer_gap >= 0 and math.isfinite(args.layer_gap)):
+            raise MeshError(f"--layer-gap {args.layer_gap} must be >= 0")
+        fibres = column_fibres(args.d, args.s, args.layers, args.arrangement, args.z0, args.layer_gap)
         across = args.elements_across
         if across is None and args.lfea is None and args.dx is None:
             across = COLUMN_ELEMENTS_ACROSS
@@ -704,6 +709,8 @@ def parser() -> argparse.ArgumentParser:
     sp.add_argument("--z0", type=float, default=0.0, help="bottom of the stack (layer l at z0 + (l + 1/2) d)")
     sp.add_argument("--layer-ratio", type=float, default=0.4,
                     help="axial layer thickness over h (default 0.4; layer count rounded to even)")
+    sp.add_argument("--layer-gap", type=float, default=0.0,
+                    help="gap between successive layers (pitch d + gap; default 0: touching)")
     sp = sub.add_parser("sphere", allow_abbrev=False, help="one or more spheres, optionally cut and refined")
     common(sp)
     sp.add_argument("--diameter", type=float, required=True)

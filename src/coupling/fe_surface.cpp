@@ -14,20 +14,36 @@ PetscErrorCode SourceFromSolid(const fem::SolidSurface &surface, const MeshPlace
              PETSC_ERR_ORDER,
              "SolidSurface has %zu vertices but %zu/%zu/%zu position values: call Build and Update first", ids.size(),
              X.size(), u.size(), v.size());
-  out->vertex = ids;
-  out->x.resize(ids.size());
-  out->v.resize(ids.size());
-  const double to_lu_velocity = place.units.ToLatticeVelocity(1.0);
-  for (size_t j = 0; j < ids.size(); ++j)
-    for (int a = 0; a < 3; ++a) {
-      out->x[j][a] = place.units.ToLatticeLength(X[3 * j + a] + u[3 * j + a]) + place.offset[a];
-      out->v[j][a] = v[3 * j + a] * to_lu_velocity;
-    }
   out->tri.clear();
   out->body.clear();
   for (const auto &t : surface.Triangles()) {
+    if (place.wetted && !place.wetted(t.face_tag)) continue;
     out->tri.push_back(t.v);
     out->body.push_back(t.body);
+  }
+  // The vertices the wetted triangles use (all of them when every triangle is wetted).
+  std::vector<size_t> keep;
+  if (place.wetted) {
+    std::vector<char> used(ids.size(), 0);
+    for (const auto &t : out->tri)
+      for (PetscInt g : t) used[surface.LocalIndex(g)] = 1;
+    for (size_t j = 0; j < ids.size(); ++j)
+      if (used[j]) keep.push_back(j);
+  } else {
+    keep.resize(ids.size());
+    for (size_t j = 0; j < ids.size(); ++j) keep[j] = j;
+  }
+  out->vertex.resize(keep.size());
+  out->x.resize(keep.size());
+  out->v.resize(keep.size());
+  const double to_lu_velocity = place.units.ToLatticeVelocity(1.0);
+  for (size_t i = 0; i < keep.size(); ++i) {
+    const size_t j = keep[i];
+    out->vertex[i] = ids[j];
+    for (int a = 0; a < 3; ++a) {
+      out->x[i][a] = place.units.ToLatticeLength(X[3 * j + a] + u[3 * j + a]) + place.offset[a];
+      out->v[i][a] = v[3 * j + a] * to_lu_velocity;
+    }
   }
   PetscFunctionReturn(0);
 }
@@ -92,6 +108,7 @@ PetscErrorCode CoupledSolid::Step() {
       PetscCall(VecSetValuesBlocked(accumulate_, (PetscInt)ids.size(), ids.data(), newton.data(), ADD_VALUES));
     coupling_.AddStageSeconds(CouplingStage::ReturnForces, MPI_Wtime() - t2);
   }
+  if (before_solid_) PetscCall(before_solid_());
   // 3. Newmark step; the surface's new X + u and v.
   {
     ScopedTimer t(*timers_, Module::FE);

@@ -5,6 +5,8 @@
 //   -> move the surface, re-flag nodes, new links with u_b(t_{n+1}).
 #pragma once
 
+#include <functional>
+
 #include "core/timers.h"
 #include "core/units.h"
 #include "coupling/lattice_coupling.h"
@@ -13,10 +15,14 @@
 
 namespace lbfe::coupling {
 
-// Lattice coordinates of a mesh point X (m): X / dx + offset.
+// Lattice coordinates of a mesh point X (m): X / dx + offset. `wetted(face_tag)` picks the boundary
+// triangles the fluid sees (null: all). A fibre whose end faces lie on periodic or mirror-symmetry
+// planes of the lattice is wetted on its lateral surface only: the lattice joins that open tube to
+// its periodic images, and the parity test sees a closed body.
 struct MeshPlacement {
   LatticeUnits units;
   Vec3 offset{0, 0, 0};
+  std::function<bool(PetscInt)> wetted;
 };
 
 // This rank's triangles of `surface` at X + u, with velocities, in lattice units.
@@ -37,6 +43,9 @@ class CoupledSolid {
   // When set (a vector of the solid's layout), every step also adds the nodal forces (N) it hands to
   // the solid into `sum` (not assembled: the caller calls VecAssemblyBegin/End); null stops it.
   void AccumulateForces(Vec sum) { accumulate_ = sum; }
+  // Called in every step after the fluid's forces reach the solid and before the solid steps (the
+  // contact forces of the current surface go there).
+  void BeforeSolidStep(std::function<PetscErrorCode()> hook) { before_solid_ = std::move(hook); }
   LatticeCoupling &Coupling() { return coupling_; }
 
  private:
@@ -49,6 +58,7 @@ class CoupledSolid {
   SourceSurface mine_;  // kept between steps: no allocation per step
   Vec3 last_force_{0, 0, 0};
   Vec accumulate_ = nullptr;
+  std::function<PetscErrorCode()> before_solid_;
   double mean_edge_ = 0;
 };
 

@@ -1,5 +1,7 @@
 #include "fem/mesh.h"
 
+#include "core/subprocess.h"
+
 #include <metis.h>
 
 #include <cstdlib>
@@ -59,17 +61,16 @@ static PetscErrorCode CheckOnRankZero(MPI_Comm comm, const std::string &path) {
 }
 
 PetscErrorCode GenerateMesh(MPI_Comm comm, const std::vector<std::string> &args, const std::string &out) {
-  PetscMPIInt rank;
   int status = 0;
   PetscFunctionBeginUser;
-  std::string cmd = std::string("PYTHONPATH='") + LBFE_SOURCE_DIR + "/python' '" + LBFE_PYTHON + "' -m lbfe.meshes";
-  for (const auto &a : args) cmd += " '" + a + "'";
-  cmd += " -o '" + out + "'";
-  PetscCallMPI(MPI_Comm_rank(comm, &rank));
-  if (rank == 0) status = std::system((cmd + " > '" + out + ".log' 2>&1").c_str());
-  PetscCallMPI(MPI_Bcast(&status, 1, MPI_INT, 0, comm));
+  // No shell: the arguments (paths included) reach python as they are.
+  std::vector<std::string> argv(args);
+  argv.insert(argv.end(), {"-o", out});
+  PetscCall(RunPythonModule(comm, "lbfe.meshes", argv, out + ".log", &status));
+  std::vector<std::string> full = {LBFE_PYTHON, "-m", "lbfe.meshes"};
+  full.insert(full.end(), argv.begin(), argv.end());
   PetscCheck(status == 0, comm, PETSC_ERR_LIB, "mesh generation failed (status %d): %s; see %s.log", status,
-             cmd.c_str(), out.c_str());
+             CommandLine(full).c_str(), out.c_str());
   PetscFunctionReturn(0);
 }
 
