@@ -1,0 +1,50 @@
+// The Stokes resistance of a rigid sphere translating normal to a plane no-slip wall, the reference
+// of the lubrication scene (docs/lubrication.md). A sphere of radius a, its surface a gap h from the
+// wall, moving towards it at speed U in a fluid of viscosity mu at rest far away, feels
+//   F = 6 pi mu a U lambda(h / a).
+// Brenner (1961), Chem. Eng. Sci. 16, 242, exact in bispherical coordinates: cosh(alpha) = 1 + h/a,
+//   lambda = (4/3) sinh(alpha) sum_{n>=1} n (n+1) / ((2n-1)(2n+3)) [B_n - 1],
+//   B_n = (2 sinh((2n+1) alpha) + (2n+1) sinh(2 alpha)) / (4 sinh^2((n+1/2) alpha) - (2n+1)^2 sinh^2(alpha)).
+// B_n - 1 is evaluated as a ratio of terms scaled by exp(-(2n+1) alpha), which neither overflows nor
+// cancels at large n; the terms fall off like exp(-2n alpha), so the sum needs ~ 20 / alpha terms
+// (alpha ~ sqrt(2 h/a) at small gaps: about 140 at h/a = 0.01, 1100 at 1e-4).
+// Limits: small gaps, Cox & Brenner (1967), lambda ~ a/h + (1/5) ln(a/h) + 0.971; far from the wall
+// (Lorentz 1907, Faxen), lambda ~ 1 + (9/8)(a/z) with z = a + h the centre's height.
+#pragma once
+
+#include <cmath>
+
+namespace lbfe::contact {
+
+// Brenner's lambda(h/a) for a sphere approaching a plane wall; h_over_a > 0. Returns NaN otherwise.
+inline double BrennerSphereWall(double h_over_a) {
+  if (!(h_over_a > 0) || !std::isfinite(h_over_a)) return std::nan("");
+  const double alpha = std::acosh(1.0 + h_over_a);
+  const double sa = std::sinh(alpha), s2a = std::sinh(2.0 * alpha);
+  const double sa2 = sa * sa;
+  double sum = 0;
+  for (long n = 1; n < 10000000; ++n) {
+    const double m = 2.0 * n + 1.0;
+    const double e = std::exp(-m * alpha);
+    // B_n - 1 = (N - D) / D with N - D = 2 (1 - e^{-x}) + m sinh 2a + m^2 sinh^2 a and
+    // D e^{-x} = (1 - e^{-x})^2 - m^2 sinh^2(a) e^{-x}, x = m alpha.
+    const double num = (2.0 * (1.0 - e) + m * s2a + m * m * sa2) * e;
+    const double den = (1.0 - e) * (1.0 - e) - m * m * sa2 * e;
+    const double term = (double)n * (n + 1.0) / ((2.0 * n - 1.0) * (2.0 * n + 3.0)) * num / den;
+    sum += term;
+    if (std::fabs(term) <= 1e-17 * std::fabs(sum)) break;
+  }
+  return 4.0 / 3.0 * sa * sum;
+}
+
+// Cox & Brenner (1967), the small-gap expansion of lambda: a/h + (1/5) ln(a/h) + 0.971.
+inline double CoxBrennerSphereWall(double h_over_a) {
+  return 1.0 / h_over_a + 0.2 * std::log(1.0 / h_over_a) + 0.971;
+}
+
+// Lorentz's far-field (first reflection) value 1 + (9/8)(a/z), z/a = 1 + h/a.
+inline double LorentzSphereWall(double h_over_a) {
+  return 1.0 + 9.0 / 8.0 / (1.0 + h_over_a);
+}
+
+}  // namespace lbfe::contact

@@ -1,0 +1,365 @@
+// Scene `lubrication`: a rigid sphere approaching the lattice's no-slip wall at a prescribed small
+// velocity in a fluid at rest, against Brenner's (1961) exact resistance (docs/lubrication.md).
+//   lbfe -scene lubrication -gap_over_radius 0.2 -diameter_lu 16
+//   lbfe -scene lubrication -gap_over_radius 0.2,0.175,0.15,0.125,0.1 -diameter_lu 16
+// Quasi-steady Stokes flow: the force at a gap depends only on the geometry and the velocity then,
+// so the sphere (a geodesic triangulation, vertices on the sphere) is held FIXED at each gap h while
+// its surface moves at U towards the wall through the coupling's moving-wall links (Ladd; Aidun, Lu
+// & Ding 1998), the lattice runs to a steady force, and the momentum exchange gives the LB force.
+// Below one lattice spacing the contact module's lubrication term adds what the lattice cannot
+// resolve: the sphere's triangles probed against the wall plane z = 0 (the half-way bounce-back
+// position, the gap origin) with law.cutoff = 1, law.amplitude = 0, mu = rho0 nu.
+// Box: periodic laterally (side -box_over_diameter x d), walls at z = 0 and z = H (H =
+// -height_over_diameter x d). A list of gaps is run in the given order on one lattice, the sphere
+// moved from each gap to the next (cover/uncover) and the flow re-converged from the last state.
+// -frame sphere solves the Galilean-shifted problem instead: the sphere a static solid of the lattice
+// (-lbm_boundary halfway or interpolated), the walls moving at +U (transpiration links), each gap
+// from a uniform flow U; with the interpolated sphere the force is continuous in h, which the lab
+// frame's half-way staircase is not.
+// Figures: force (total, lattice units, last gap), force_ratio = F / (6 pi mu a U) with reference
+// Brenner's lambda(h/a), lb_force_ratio (lattice alone), per gap i force_ratio_i (reference
+// lambda), and max_jump, the largest change of force_ratio / lambda between neighbouring gaps.
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "contact/brenner.h"
+#include "contact/law.h"
+#include "contact/surface_contact.h"
+#include "core/progress.h"
+#include "coupling/lattice_coupling.h"
+#include "coupling/synthetic_surfaces.h"
+#include "geometry/shapes.h"
+#include "lbm/lattice.h"
+#include "lbm/steady.h"
+#include "scenes/scene.h"
+
+namespace lbfe {
+namespace {
+
+class LubricationScene : public Scene {
+ public:
+  PetscErrorCode ReadOptions(RunContext &ctx) override {
+    PetscFunctionBeginUser;
+    OptionsBlock opts(ctx.comm, "lubrication: sphere approaching a wall vs Brenner (1961)", &ctx.summary.Options());
+    PetscCall(opts.Begin());
+    PetscCall(opts.Choice("-geometry", "sphere-wall: a sphere approaching the lattice's bottom wall", {"sphere-wall"},
+                          &geometry_));
+    PetscCall(opts.Choice("-frame",
+                          "lab: the sphere's surface moves at U through the coupling's moving-wall links (half-way); "
+                          "sphere: the sphere is a static solid (-lbm_boundary halfway or interpolated) and the walls "
+                          "move at -U through transpiration links",
+                          {"lab", "sphere"}, &frame_));
+    PetscCall(opts.RealArray("-gap_over_radius", "gap h / a, one value or a list run in this order", &gaps_));
+    PetscCall(opts.Real("-diameter_lu", "sphere diameter in lattice units", &d_, 4.0));
+    PetscCall(opts.Real("-velocity_lu", "approach speed U of the sphere (lattice units per step)", &U_, 0.0,
+                        PETSC_MAX_REAL, true));
+    PetscCall(opts.Real("-box_over_diameter", "lateral (periodic) box side / diameter", &box_, 1.0));
+    PetscCall(opts.Real("-height_over_diameter", "box height (walls at z = 0 and z = H) / diameter", &height_, 1.0));
+    PetscCall(opts.Bool("-lubrication_correction", "add the contact module's lubrication term below one spacing",
+                        &correction_));
+    PetscCall(opts.Real("-sphere_edge_lu", "largest edge of the sphere's triangulation (lattice units)", &edge_, 0.0,
+                        PETSC_MAX_REAL, true));
+    PetscCall(opts.Real("-probe_spacing", "largest distance between the correction's probes (lattice units)",
+                        &probe_spacing_, 0.0, 1.0, true));
+    PetscCall(lbm::ReadFluidOptions(opts, &fluid_));
+    PetscCall(lbm::ReadSteadyOptions(opts, &steady_));
+    PetscCall(opts.End());
+    PetscFunctionReturn(0);
+  }
+
+  PetscErrorCode Run(RunContext &ctx) override {
+    PetscMPIInt rank, size;
+    PetscFunctionBeginUser;
+    PetscCallMPI(MPI_Comm_rank(ctx.comm, &rank));
+    PetscCallMPI(MPI_Comm_size(ctx.comm, &size));
+    const double a = 0.5 * d_;
+    const double reynolds = U_ * d_ / fluid_.Viscosity(), mach = U_ / std::sqrt(lbm::kCs2);
+    // Refused input (here, not in ReadOptions, so that summary.json records the failure).
+    PetscCheck(!gaps_.empty(), ctx.comm, PETSC_ERR_ARG_SIZ, "-gap_over_radius needs at least one value");
+    for (PetscReal g : gaps_) {
+      PetscCheck(g > 0, ctx.comm, PETSC_ERR_ARG_OUTOFRANGE, "-gap_over_radius: every gap must be positive, got %g",
+                 (double)g);
+      // The first fluid node layer lies at z = 1/2: a sphere reaching below it would cover wall-adjacent
+      // nodes (no fluid between sphere and wall along the axis).
+      PetscCheck(g * a > 0.5, ctx.comm, PETSC_ERR_ARG_OUTOFRANGE,
+                 "-gap_over_radius %g: the gap is %g lattice units, so the sphere reaches the wall node layer at z = "
+                 "0.5; need h/a > %g at -diameter_lu %g",
+                 (double)g, (double)(g * a), 0.5 / a, d_);
+    }
+    PetscCheck(mach <= 0.1, ctx.comm, PETSC_ERR_ARG_OUTOFRANGE,
+               "-velocity_lu %g: Mach number U/c_s = %g exceeds 0.1 (the weakly compressible LB needs Ma << 1)", U_,
+               mach);
+    const double nu = fluid_.Viscosity(), mu = fluid_.rho0 * nu;
+    const PetscInt L = std::max<PetscInt>(4, (PetscInt)std::lround(box_ * d_));
+    const PetscInt H = std::max<PetscInt>(4, (PetscInt)std::lround(height_ * d_));
+    const double gmax = *std::max_element(gaps_.begin(), gaps_.end());
+    PetscCheck(H - (2 * a + gmax * a) >= 2.0, ctx.comm, PETSC_ERR_ARG_OUTOFRANGE,
+               "-height_over_diameter %g: a box %" PetscInt_FMT
+               " high leaves %g lattice units above the sphere at h/a "
+               "= %g; need at least 2",
+               height_, H, H - (2 * a + gmax * a), (double)gmax);
+    PetscCheck(L >= d_ + 2, ctx.comm, PETSC_ERR_ARG_OUTOFRANGE,
+               "-box_over_diameter %g: a side of %" PetscInt_FMT " does not leave fluid around the sphere", box_, L);
+    const double stokes = 6.0 * M_PI * mu * a * U_;
+    ctx.summary.Derived("radius_lu", a);
+    ctx.summary.Derived("box_lu", std::vector<PetscInt>{L, L, H});
+    ctx.summary.Derived("viscosity_lu", nu);
+    ctx.summary.Derived("reynolds", reynolds);
+    ctx.summary.Derived("mach", mach);
+    ctx.summary.Derived("stokes_force_lu", stokes);
+    std::vector<double> gaps_lu;
+    for (PetscReal g : gaps_) gaps_lu.push_back(g * a);
+    ctx.summary.Derived("gap_lu", gaps_lu);
+    std::ostringstream gl;
+    for (size_t i = 0; i < gaps_lu.size(); ++i) gl << (i ? "," : "") << gaps_lu[i];
+    PetscCall(PetscPrintf(ctx.comm,
+                          "lubrication: a = %g lu, gap h = %s lu, box %" PetscInt_FMT " x %" PetscInt_FMT
+                          " x %" PetscInt_FMT ", nu = %g, U = %g: Re = U d / nu = %.3g, Ma = U / c_s = %.3g\n",
+                          a, gl.str().c_str(), L, L, H, nu, U_, reynolds, mach));
+
+    // 1. The sphere: an icosphere (edges ~ 1.05 a / 2^levels, at most -sphere_edge_lu), vertices on
+    // the sphere. Fine facets matter for the correction, whose traction (1/s^2 - 1/c^2) is a small
+    // difference near s = c: a facet's sag e^2 / (6 a) below the sphere lowers it visibly.
+    int levels = 0;
+    while (1.05 * a / std::pow(2.0, levels) > edge_ && levels < 8) ++levels;
+    coupling_.l_fea = 1.05 * a / std::pow(2.0, levels);
+    coupling::TriangleSurface sphere;
+    const double cx = 0.5 * L, cy = 0.5 * L;
+    coupling::AppendIcosphere({cx, cy, 0.0}, a, levels, 0, &sphere);
+    ctx.summary.Derived("sphere_triangles", (long long)sphere.tri.size());
+    const coupling::Vec3 V{0, 0, -U_};
+    auto centre_z = [&](double g) { return a + g * a; };
+    auto mine = [&](double z) { return coupling::RigidSourceSurface(sphere, {0, 0, z}, V, rank, size); };
+
+    // 2. The lubrication correction: the sphere's triangles against the wall plane z = 0.
+    contact::ContactGeometry geo;
+    geo.x = sphere.x;
+    geo.v.assign(sphere.x.size(), {V[0], V[1], V[2]});
+    for (const auto &t : sphere.tri) geo.tri.push_back({t[0], t[1], t[2]});
+    geo.body.assign(sphere.tri.size(), 0);
+    geo.target.assign(sphere.tri.size(), 0);
+    geo.probe.resize(sphere.tri.size());
+    for (size_t t = 0; t < sphere.tri.size(); ++t) geo.probe[t] = (PetscMPIInt)(t % size) == rank;
+    geo.curvature = contact::MeanCurvature(geo);
+    {
+      double hmin = PETSC_MAX_REAL, hmax = 0;
+      for (double h : geo.curvature) hmin = std::min(hmin, h), hmax = std::max(hmax, h);
+      ctx.summary.Derived("mean_curvature_times_radius", std::vector<double>{hmin * a, hmax * a});
+    }
+    contact::ContactSetup cs;
+    cs.law.viscosity = mu;
+    cs.law.cutoff = 1.0;
+    cs.law.amplitude = 0.0;
+    cs.law.q = 1.0;
+    cs.planes = {contact::Plane{{0, 0, 1}, 0.0, {0, 0, 0}}};
+    cs.body_contact = false;
+    cs.probe_spacing = probe_spacing_;
+    cs.depth = 1.0;
+    contact::SurfaceContact contact;
+    PetscCall(contact.Setup(ctx.comm, cs));
+    auto correction_force = [&](double z, double *F) -> PetscErrorCode {
+      PetscFunctionBeginUser;
+      for (size_t j = 0; j < geo.x.size(); ++j) geo.x[j] = {sphere.x[j][0], sphere.x[j][1], sphere.x[j][2] + z};
+      contact::ContactResult r;
+      PetscCall(contact.Evaluate(geo, &r));
+      double f = 0;
+      for (const auto &v : r.force) f += v[2];
+      PetscCallMPI(MPI_Allreduce(&f, F, 1, MPI_DOUBLE, MPI_SUM, ctx.comm));
+      PetscFunctionReturn(0);
+    };
+
+    // 3. The fluid at rest, the sphere at the first gap.
+    const PetscInt n[3] = {L, L, H};
+    const bool periodic[3] = {true, true, false};
+    lbm::LatticeFluid lf;
+    coupling::LatticeCoupling coupling;
+    double z = centre_z(gaps_[0]);
+    {
+      ScopedTimer t(ctx.timers, Module::Setup);
+      PetscCall(lf.Setup(ctx.comm, n, periodic, fluid_));
+      const double zero[3] = {0, 0, 0};
+      PetscCall(lf.Initialise(fluid_.rho0, zero));
+      if (frame_ == 0) {
+        PetscCall(coupling.Setup(lf, {true, true, false}, coupling_));
+        PetscCall(coupling.Start(mine(z)));
+      }
+    }
+    PetscCall(lf.WarnParameters(U_));
+    PetscCall(ctx.CheckOptionsUsed());
+
+    // 4. Each gap to a steady force.
+    std::vector<PetscInt> ids;
+    std::vector<coupling::Vec3> vf;
+    nlohmann::json rows = nlohmann::json::array();
+    std::vector<double> ratio_to_ref;
+    const double cells = (double)L * L * H;
+    Progress progress(ctx.comm, steady_.max_steps * (PetscInt)gaps_.size(), 0.0, cells, "MLUPS", 1e-6,
+                      ctx.progress_interval);
+    PetscInt total_steps = 0;
+    bool all_converged = true;
+    double F = 0, F_lb = 0, ratio = 0;
+    for (size_t ig = 0; ig < gaps_.size(); ++ig) {
+      const double g = gaps_[ig], h = g * a;
+      // Move to this gap in steps of at most a quarter spacing, one LB step after each.
+      const double target = centre_z(g);
+      const PetscInt moves = (PetscInt)std::ceil(std::fabs(target - z) / 0.25 - 1e-12);
+      const double z0 = z;
+      for (PetscInt m = 1; m <= moves && frame_ == 0; ++m) {
+        z = z0 + (target - z0) * (double)m / (double)moves;
+        PetscCall(coupling.Move(mine(z)));
+        PetscCall(lf.Step());
+        PetscCall(coupling.CollectLinkForces());
+        PetscCall(coupling.ReturnForces(&ids, &vf));
+        ++total_steps;
+      }
+      z = target;
+      double previous = 0, change = 1, Fz = 0;
+      bool converged = false;
+      PetscInt steps = 0, windows = 0;
+      if (frame_ == 1) {
+        PetscCall(SphereFrameGap(ctx, lf, {cx, cy, z}, a, &Fz, &steps, &change, &converged));
+        total_steps += steps;
+      } else {
+        ScopedTimer t(ctx.timers, Module::LBM);
+        while (steps < steady_.max_steps && !converged) {
+          PetscCall(lf.Step());
+          PetscCall(coupling.CollectLinkForces());
+          ++steps;
+          ++total_steps;
+          PetscCall(progress.Update(total_steps));
+          if (steps % steady_.window) continue;
+          coupling::Vec3 Fw;
+          PetscCall(coupling.TotalForce(&Fw));
+          PetscCall(coupling.ReturnForces(&ids, &vf));
+          Fz = Fw[2];
+          PetscCheck(std::isfinite(Fz), ctx.comm, PETSC_ERR_FP, "force on the sphere is %g at step %" PetscInt_FMT, Fz,
+                     steps);
+          change = std::fabs(Fz - previous) / std::fabs(Fz);
+          converged = ++windows >= 2 && change < steady_.tol;
+          previous = Fz;
+        }
+        if (steps % steady_.window) PetscCall(coupling.ReturnForces(&ids, &vf));
+      }
+      if (!converged) {
+        all_converged = false;
+        PetscCall(PetscPrintf(ctx.comm,
+                              "WARNING: h/a = %g not steady after %" PetscInt_FMT
+                              " steps (change %.3g per window); raise -lbm_max_steps\n",
+                              g, steps, change));
+      }
+      double Fc = 0;
+      if (correction_) PetscCall(correction_force(z, &Fc));
+      F_lb = Fz;
+      F = Fz + Fc;
+      ratio = F / stokes;
+      const double ref = contact::BrennerSphereWall(g);
+      ratio_to_ref.push_back(ratio / ref);
+      PetscCall(PetscPrintf(ctx.comm,
+                            "  h/a = %-7.4g h = %-6.3g lu: F/(6 pi mu a U) = %.4f (LB %.4f + correction %.4f), "
+                            "Brenner %.4f, error %+.2f %%, %" PetscInt_FMT " steps\n",
+                            g, h, ratio, Fz / stokes, Fc / stokes, ref, 100 * (ratio / ref - 1), steps));
+      rows.push_back({{"gap_over_radius", g},
+                      {"gap_lu", h},
+                      {"force", F},
+                      {"lb_force", Fz},
+                      {"correction_force", Fc},
+                      {"force_ratio", ratio},
+                      {"lb_force_ratio", Fz / stokes},
+                      {"brenner", ref},
+                      {"error", ratio / ref - 1},
+                      {"lb_error", Fz / stokes / ref - 1},
+                      {"steps", steps},
+                      {"change", change},
+                      {"converged", converged}});
+      const std::string i = std::to_string(ig);
+      ctx.summary.Figure("force_ratio_" + i, ratio);
+      ctx.summary.Reference("force_ratio_" + i, ref);
+      ctx.summary.Figure("lb_force_ratio_" + i, Fz / stokes);
+      PetscCall(ctx.WriteSummary());
+    }
+    double jump = 0;
+    for (size_t i = 1; i < ratio_to_ref.size(); ++i)
+      jump = std::max(jump, std::fabs(ratio_to_ref[i] - ratio_to_ref[i - 1]));
+    ctx.summary.Extra("gaps", rows);
+    ctx.summary.Figure("force", F);
+    ctx.summary.Figure("lb_force", F_lb);
+    ctx.summary.Figure("force_ratio", ratio);
+    ctx.summary.Reference("force_ratio", contact::BrennerSphereWall(gaps_.back()));
+    ctx.summary.Figure("lb_force_ratio", F_lb / stokes);
+    ctx.summary.Figure("max_jump", jump);
+    ctx.summary.Figure("steps", (double)total_steps);
+    ctx.summary.Figure("converged", all_converged ? 1.0 : 0.0);
+    PetscFunctionReturn(0);
+  }
+
+ private:
+  // The sphere frame (-frame sphere): the sphere at rest as a static solid of the lattice, the walls
+  // z = 0 and z = H moving at +U along z (the Galilean shift of the lab problem, the same Stokes
+  // flow and pressure) through moving-wall links of zero tangential and normal speed U
+  // (transpiration at the fixed half-way wall), the fluid started at U. Each gap starts afresh.
+  PetscErrorCode SphereFrameGap(RunContext &ctx, lbm::LatticeFluid &lf, const geom::Point &centre, double a, double *Fz,
+                                PetscInt *steps, double *change, bool *converged) {
+    PetscFunctionBeginUser;
+    const PetscInt *n = lf.Size();
+    geom::Assembly body({(double)n[0], (double)n[1], (double)n[2]}, {true, true, false});
+    body.Add(std::make_unique<geom::Sphere>(centre, a));
+    PetscCall(lf.SetSolid(body));
+    const double u0[3] = {0, 0, U_};
+    PetscCall(lf.Initialise(fluid_.rho0, u0));
+    PetscInt start[3], sz[3];
+    lf.Ownership(start, sz);
+    std::vector<lbm::CutLink> links;
+    for (PetscInt k : {(PetscInt)0, n[2] - 1}) {
+      if (k < start[2] || k >= start[2] + sz[2]) continue;
+      const int side = k == 0 ? -1 : 1;
+      for (PetscInt j = start[1]; j < start[1] + sz[1]; ++j)
+        for (PetscInt i = start[0]; i < start[0] + sz[0]; ++i)
+          for (int q = 1; q < lbm::kQ; ++q)
+            if (lbm::kC[q][2] == side) {
+              lbm::CutLink l;
+              l.node = {i, j, k};
+              l.dir = q;
+              l.u_wall = {0, 0, U_};
+              links.push_back(l);
+            }
+    }
+    PetscCall(lf.SetMovingLinks(links));
+    double previous = 0, sum = 0;
+    PetscInt windows = 0;
+    *steps = 0;
+    *converged = false;
+    ScopedTimer t(ctx.timers, Module::LBM);
+    while (*steps < steady_.max_steps && !*converged) {
+      PetscCall(lf.Step());
+      double F[3];
+      PetscCall(lf.BodyForce(0, F));
+      sum += F[2];
+      ++*steps;
+      if (*steps % steady_.window) continue;
+      *Fz = sum / (double)steady_.window;
+      sum = 0;
+      PetscCheck(std::isfinite(*Fz), ctx.comm, PETSC_ERR_FP, "force on the sphere is %g at step %" PetscInt_FMT, *Fz,
+                 *steps);
+      *change = std::fabs(*Fz - previous) / std::fabs(*Fz);
+      *converged = ++windows >= 2 && *change < steady_.tol;
+      previous = *Fz;
+    }
+    PetscFunctionReturn(0);
+  }
+
+  PetscInt geometry_ = 0, frame_ = 0;
+  std::vector<PetscReal> gaps_{0.2};
+  double d_ = 16.0, U_ = 1e-3, box_ = 4.0, height_ = 4.0, probe_spacing_ = 0.25, edge_ = 0.5;
+  PetscBool correction_ = PETSC_TRUE;
+  lbm::FluidParams fluid_;
+  lbm::SteadyControl steady_{1e-5, 200, 50000};
+  coupling::CouplingParameters coupling_;
+};
+
+}  // namespace
+
+LBFE_REGISTER_SCENE(LubricationScene, "lubrication",
+                    "rigid sphere approaching the no-slip wall at a prescribed speed: force vs Brenner (1961)");
+
+}  // namespace lbfe
