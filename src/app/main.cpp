@@ -2,7 +2,10 @@
 //   lbfe -help                       the scenes and the common options
 //   lbfe -scene NAME -help           the options of one scene
 //   lbfe -scene NAME [options]       run it; results in -output DIR (default runs/out/NAME)
+#include <dlfcn.h>
 #include <petscsys.h>
+
+#include <cstdlib>
 
 #include "scenes/scene.h"
 
@@ -23,10 +26,20 @@ PetscErrorCode ReturnOnEveryRank(MPI_Comm comm, int line, const char *fun, const
   if (rank == 0) return PetscTraceBackErrorHandler(comm, line, fun, file, n, p, mess, ctx);
   return n;
 }
+
+// One BLAS thread per MPI rank: OpenBLAS (Debian's libopenblas0, the MUMPS speed-up) otherwise
+// starts a thread per core, which on a machine with one rank per core spin in sched_yield beside
+// the ranks (40% of a dry compression run's time on 2 cores). OPENBLAS_NUM_THREADS, when set, wins.
+void SingleThreadedBlas() {
+  if (std::getenv("OPENBLAS_NUM_THREADS")) return;
+  using SetThreads = void (*)(int);
+  if (auto set = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) set(1);
+}
 }  // namespace
 
 int main(int argc, char **argv) {
   int status = 0;
+  SingleThreadedBlas();
   PetscCall(PetscInitialize(&argc, &argv, nullptr, help));
   PetscBool abort_on_error = PETSC_FALSE, debugger = PETSC_FALSE;
   PetscCall(PetscOptionsHasName(nullptr, nullptr, "-on_error_abort", &abort_on_error));

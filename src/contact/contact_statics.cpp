@@ -5,6 +5,21 @@
 
 namespace lbfe::contact {
 
+PetscErrorCode ReadStaticsOptions(OptionsBlock &opts, StaticsParameters *p) {
+  PetscBool monitor = p->monitor ? PETSC_TRUE : PETSC_FALSE;
+  PetscFunctionBeginUser;
+  PetscCall(opts.Real("-contact_statics_rtol", "static contact solve: converged when the update is below this "
+                      "fraction of the displacement", &p->rtol, 0, 1, true));
+  PetscCall(opts.Int("-contact_statics_max_it", "static contact solve: iteration limit", &p->max_iterations, 1));
+  PetscCall(opts.Int("-contact_statics_anderson", "static contact solve: Anderson mixing depth (0: none)",
+                     &p->anderson_depth, 0, 50));
+  PetscCall(opts.Int("-contact_statics_refresh", "static contact solve: iterations between tangent refreshes",
+                     &p->refresh_interval, 1));
+  PetscCall(opts.Bool("-contact_statics_monitor", "print every iteration of the static contact solve", &monitor));
+  p->monitor = monitor;
+  PetscFunctionReturn(0);
+}
+
 ContactStatics::~ContactStatics() {
   (void)KSPDestroy(&ksp_);
   (void)MatDestroy(&A_);
@@ -37,6 +52,11 @@ PetscErrorCode ContactStatics::Factor(Vec u) {
     PetscCall(MatCopy(solid_->Stiffness(), A_, SAME_NONZERO_PATTERN));
   }
   PetscCall(contact_->AddTangent(A_, p_.tangent_scale));
+  // A small multiple of K's diagonal keeps K + D non-singular while a body is held by contact
+  // alone (its rigid mode); it does not move the fixed point.
+  PetscCall(MatGetDiagonal(solid_->Stiffness(), work_));
+  PetscCall(VecScale(work_, p_.regularisation));
+  PetscCall(MatDiagonalSet(A_, work_, ADD_VALUES));
   PetscCall(VecZeroEntries(work_));
   PetscCall(solid_->SetConstrained(work_, u));
   PetscCall(MatMult(A_, work_, lift_));

@@ -11,6 +11,7 @@
 #pragma once
 
 #include "contact/solid_contact.h"
+#include "core/options.h"
 #include "fem/elasticity.h"
 
 #include <vector>
@@ -23,9 +24,13 @@ struct StaticsParameters {
   PetscInt refresh_interval = 5;  // iterations between tangent refreshes after the first few
   PetscInt newton_iterations = 10;  // the first iterations refresh the tangent every time
   PetscReal tangent_scale = 2.0;
+  PetscReal regularisation = 1e-3;  // D also holds this multiple of K's diagonal
   PetscInt anderson_depth = 6;  // Anderson mixing over this many steps (0: plain iteration)
   bool monitor = false;  // print each iteration
 };
+
+// -contact_statics_rtol, -contact_statics_max_it, -contact_statics_monitor in an open OptionsBlock.
+PetscErrorCode ReadStaticsOptions(OptionsBlock &opts, StaticsParameters *p);
 
 struct StaticsReport {
   PetscInt iterations = 0, factorizations = 0;

@@ -38,6 +38,9 @@ struct ContactLaw {
   double cutoff = 0;     // c: lubrication acts below this gap (length); 0: no lubrication
   double min_gap = 0;    // s_min: the lubrication's gap is clipped here (length)
   double viscosity = 0;  // dynamic viscosity mu (stress x time); 0: dry
+  // Largest lubrication coefficient (stress x time / length; 0: none): the explicit dashpot is
+  // stable for eta dt < 2 m_a, so a coupled run caps eta below that (CriticalTimeStep).
+  double max_lubrication = 0;
 
   // The largest gap at which the law acts.
   double Reach() const { return std::fmax(amplitude > 0 ? sc : 0.0, Lubricated() ? cutoff : 0.0); }
@@ -62,7 +65,8 @@ struct ContactLaw {
     if (!Lubricated() || s >= cutoff) return 0.0;
     const double sp = std::fmax(s, min_gap);
     const double r = 1.0 / std::fmax(lambda, 1.0 / (1e6 * cutoff));  // a plane pair: R* capped at 1e6 c
-    return q * 3.0 * viscosity * r * (1.0 / (sp * sp) - 1.0 / (cutoff * cutoff));
+    const double eta = q * 3.0 * viscosity * r * (1.0 / (sp * sp) - 1.0 / (cutoff * cutoff));
+    return max_lubrication > 0 ? std::fmin(eta, max_lubrication) : eta;
   }
   double Traction(double s, double approach_speed, double lambda) const {
     return Repulsion(s) + LubricationCoefficient(s, lambda) * approach_speed;

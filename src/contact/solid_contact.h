@@ -44,6 +44,8 @@ class SolidContact {
   // dofs; the blocks must be in A's pattern, as the diagonal blocks of the stiffness are).
   PetscErrorCode AddTangent(Mat A, double scale = 1.0) const;
   const ContactTotals &Totals() const { return totals_; }
+  // This rank's forces and tangent of the last Apply, per vertex of the gathered surface.
+  const ContactResult &Result() const { return result_; }
   SurfaceContact &Geometry() { return contact_; }
   // The smallest reference-surface mass per area over the contact triangles' vertices
   // (lumped mass / a third of the triangle areas at each vertex), for the stable time step.

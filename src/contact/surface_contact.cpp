@@ -238,10 +238,7 @@ void SurfaceContact::ProbeTriangle(const ContactGeometry &g, PetscInt t, Contact
   size_t kept = 0;
   for (PetscInt item : scratch_) {
     const PetscInt b = targets_[item].tri;
-    if (g.body[b] == g.body[t]) continue;
-    const auto &u = g.tri[b];
-    const Vec3 m = Cross(Sub(g.x[u[1]], g.x[u[0]]), Sub(g.x[u[2]], g.x[u[0]]));
-    if (Dot(m, n) >= 0) continue;
+    if (g.body[b] == g.body[t] || Dot(normal_[b], n) >= 0) continue;
     scratch_[kept++] = item;
   }
   scratch_.resize(kept);
@@ -364,7 +361,14 @@ PetscErrorCode SurfaceContact::Evaluate(const ContactGeometry &g, ContactResult 
   out->min_gap = PETSC_MAX_REAL;
   out->max_traction = 0;
   out->active = out->probes = 0;
-  if (setup_.body_contact) BuildGrid(g);
+  if (setup_.body_contact) {
+    normal_.resize(nt);
+    for (size_t t = 0; t < nt; ++t) {
+      const auto &v = g.tri[t];
+      normal_[t] = Cross(Sub(g.x[v[1]], g.x[v[0]]), Sub(g.x[v[2]], g.x[v[0]]));
+    }
+    BuildGrid(g);
+  }
   for (size_t t = 0; t < nt; ++t) {
     if (!g.probe[t]) continue;
     if (setup_.body_contact) ProbeTriangle(g, static_cast<PetscInt>(t), out, tangent);

@@ -77,6 +77,7 @@ class SurfaceContact {
   const ContactSetup &Parameters() const { return setup_; }
   // Moves plane i (a plate under prescribed motion or load).
   void SetPlane(size_t i, const Plane &p) { setup_.planes[i] = p; }
+  void SetLaw(const ContactLaw &law) { setup_.law = law; }
   // Probes per triangle edge (n) for a triangle whose longest edge is `edge`.
   PetscInt Subdivisions(double edge) const;
 
@@ -103,6 +104,7 @@ class SurfaceContact {
   std::vector<PetscInt> stamp_;
   PetscInt stamp_value_ = 0;
   std::vector<PetscInt> scratch_;
+  std::vector<Vec3> normal_;  // per triangle of the geometry: (x1 - x0) x (x2 - x0)
 };
 
 }  // namespace lbfe::contact

@@ -38,6 +38,11 @@ PetscErrorCode TimeIntegrator::ReactionForce(Vec) {
   SETERRQ(solid_.Comm(), PETSC_ERR_SUP, "this time integrator does not compute reaction forces");
 }
 
+PetscErrorCode TimeIntegrator::SetImplicitStiffness(Mat) {
+  PetscFunctionBeginUser;
+  SETERRQ(solid_.Comm(), PETSC_ERR_SUP, "this time integrator takes no implicit stiffness (use Newmark, beta > 0)");
+}
+
 PetscErrorCode TimeIntegrator::PrescribedTarget() {
   PetscFunctionBeginUser;
   if (!target_) PetscCall(solid_.CreateVector(&target_));
@@ -117,6 +122,7 @@ class NewmarkIntegrator : public TimeIntegrator {
   ~NewmarkIntegrator() override {
     (void)KSPDestroy(&ksp_);
     (void)MatDestroy(&Keff_);
+    (void)MatDestroy(&D_);
     (void)VecDestroy(&rhs_);
     (void)VecDestroy(&uold_);
   }
@@ -132,9 +138,7 @@ class NewmarkIntegrator : public TimeIntegrator {
     c_[5] = dt * (g / b - 2) / 2;
     // K_eff = (1 + a1 b) K + (a0 + a1 a) M with C = a M + b K: once, for every step.
     PetscCall(MatDuplicate(solid_.Stiffness(), MAT_COPY_VALUES, &Keff_));
-    PetscCall(MatScale(Keff_, 1 + c_[1] * p_.rayleigh_stiffness));
-    PetscCall(MatAXPY(Keff_, c_[0] + c_[1] * p_.rayleigh_mass, solid_.Mass(), SAME_NONZERO_PATTERN));
-    PetscCall(solid_.ConstrainOperator(Keff_));
+    PetscCall(AssembleOperator());
     PetscCall(solid_.CreateSolver(Keff_, 1e-10, "fem_", &ksp_, true));
     // An iterative solve starts from u_n (close to u_{n+1}); a direct one (preonly) takes none.
     PetscBool direct;
@@ -183,10 +187,26 @@ class NewmarkIntegrator : public TimeIntegrator {
     PetscFunctionReturn(0);
   }
 
+  PetscErrorCode SetImplicitStiffness(Mat D) override {
+    PetscFunctionBeginUser;
+    if (!D) {
+      PetscCall(MatDestroy(&D_));
+    } else if (!D_) {
+      PetscCall(MatDuplicate(D, MAT_COPY_VALUES, &D_));
+    } else {
+      PetscCall(MatCopy(D, D_, SAME_NONZERO_PATTERN));
+    }
+    PetscCall(AssembleOperator());
+    // Same pattern: the factorisation's symbolic part is kept, the numeric one redone.
+    PetscCall(KSPSetOperators(ksp_, Keff_, Keff_));
+    PetscFunctionReturn(0);
+  }
+
   PetscErrorCode Step() override {
     KSPConvergedReason reason;
     PetscFunctionBeginUser;
     PetscCall(CurrentForce(rhs_));
+    if (D_) PetscCall(MatMultAdd(D_, u_, rhs_, rhs_));  // the implicit spring's D u_n
     // M (a0 u + a2 v + a3 a)
     PetscCall(VecAXPBYPCZ(work_, c_[0], c_[2], 0.0, u_, v_));
     PetscCall(VecAXPY(work_, c_[3], a_));
@@ -209,6 +229,10 @@ class NewmarkIntegrator : public TimeIntegrator {
       PetscCall(VecAXPY(rhs_, -(1 + c_[1] * p_.rayleigh_stiffness), work2_));
       PetscCall(MatMult(solid_.Mass(), work_, work2_));
       PetscCall(VecAXPY(rhs_, -(c_[0] + c_[1] * p_.rayleigh_mass), work2_));
+      if (D_) {
+        PetscCall(MatMult(D_, work_, work2_));
+        PetscCall(VecAXPY(rhs_, -1.0, work2_));
+      }
     }
     PetscCall(solid_.SetConstrained(rhs_, target_));
     PetscCall(VecCopy(u_, uold_));
@@ -246,6 +270,17 @@ class NewmarkIntegrator : public TimeIntegrator {
   }
 
  private:
+  // Keff_ := (1 + a1 b) K + (a0 + a1 a) M (+ D), constrained.
+  PetscErrorCode AssembleOperator() {
+    PetscFunctionBeginUser;
+    PetscCall(MatCopy(solid_.Stiffness(), Keff_, SAME_NONZERO_PATTERN));
+    PetscCall(MatScale(Keff_, 1 + c_[1] * p_.rayleigh_stiffness));
+    PetscCall(MatAXPY(Keff_, c_[0] + c_[1] * p_.rayleigh_mass, solid_.Mass(), SAME_NONZERO_PATTERN));
+    if (D_) PetscCall(MatAXPY(Keff_, 1.0, D_, SUBSET_NONZERO_PATTERN));
+    PetscCall(solid_.ConstrainOperator(Keff_));
+    PetscFunctionReturn(0);
+  }
+
   PetscErrorCode InitialState(Vec u0, Vec v0) {
     PetscFunctionBeginUser;
     PetscCall(solid_.CreateVector(&u_));
@@ -272,7 +307,7 @@ class NewmarkIntegrator : public TimeIntegrator {
   }
 
   PetscReal c_[6] = {0, 0, 0, 0, 0, 0};
-  Mat Keff_ = nullptr;
+  Mat Keff_ = nullptr, D_ = nullptr;
   KSP ksp_ = nullptr;
   Vec rhs_ = nullptr, uold_ = nullptr;
   bool lift_ = false;  // a prescribed or a non-zero held displacement: lift every step

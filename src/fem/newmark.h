@@ -64,6 +64,12 @@ class TimeIntegrator {
   // Forces at the constrained dofs that keep the current state in balance, R = M a + C v + K u - F
   // with F the fixed load only (zero elsewhere; N per dof). Collective.
   virtual PetscErrorCode ReactionForce(Vec R);
+  // An implicit spring for the external force (implicit-explicit, e.g. a stiff contact): from the
+  // next step on, the operator carries D and the step's force D u_n too, so that the external force
+  // F(u_n) the caller adds acts as F(u_n) - D (u_{n+1} - u_n). D (copied; it must have the
+  // stiffness's nonzero pattern) should bound F's tangent for stability; null removes it. Each call
+  // refactors the operator. Collective.
+  virtual PetscErrorCode SetImplicitStiffness(Mat D);
 
  protected:
   TimeIntegrator(ElasticSolid &solid, const NewmarkParameters &p, Vec load);

@@ -1,0 +1,509 @@
+// Scene `compression`: a saturated column of an orthogonal fibre stack on a rigid impermeable wall,
+// loaded on its top layer, consolidating as the fluid drains upward into the free fluid above it;
+// its tangent modulus E_b is fitted to the settlement history with the 1-D poroelastic theory and
+// checked against an independent prediction (docs/compression.md).
+//   lbfe -scene compression                                    the default demo (staggered, 4 layers)
+//   lbfe -scene compression -fluid none                        the same stack dry and static
+//   lbfe -scene compression -arrangement inline -porosity 0.6
+// One command runs, unless their results are given: the permeability of the undeformed stack
+// (fibre-cell's periodic unit cell, rigid fibres), the dry static compression (the same FE fibres
+// and contact law, no fluid: E_static), and the saturated run. python/lbfe/consolidation.py then
+// fits E_b (and K) to the settlement, and predicts it with no fitting from K and E_static.
+// Lattice units (dx = dt = rho_f = 1); the physics is set by dimensionless groups: the porosity,
+// sigma0/E_f, the fibres' modulus against the fluid's bulk modulus (-compressibility), rho_s/rho_f.
+#include <cmath>
+#include <fstream>
+
+#include "contact/contact_statics.h"
+#include "contact/implicit_contact.h"
+#include "contact/law.h"
+#include "contact/solid_contact.h"
+#include "core/progress.h"
+#include "core/subprocess.h"
+#include "coupling/fe_surface.h"
+#include "coupling/solid_body.h"
+#include "fem/fields.h"
+#include "fem/newmark.h"
+#include "fem/surface.h"
+#include "io/timeseries.h"
+#include "lbm/cell_flow.h"
+#include "scenes/compression_column.h"
+#include "scenes/scene.h"
+
+namespace lbfe {
+namespace {
+
+using scenes::ColumnGeometry;
+
+class CompressionScene : public Scene {
+ public:
+  PetscErrorCode ReadOptions(RunContext &ctx) override;
+  PetscErrorCode Run(RunContext &ctx) override;
+
+ private:
+  PetscErrorCode ChooseStiffness(RunContext &ctx);
+  PetscErrorCode ContactSetupFor(bool wet, contact::ContactSetup *setup) const;
+  PetscErrorCode DryRun(RunContext &ctx, fem::ElasticSolid &solid, fem::SolidSurface &surface);
+  PetscErrorCode PermeabilityRun(RunContext &ctx);
+  PetscErrorCode WetRun(RunContext &ctx, fem::ElasticSolid &solid, fem::SolidSurface &surface);
+  PetscErrorCode CheckContactTimeStep(RunContext &ctx, contact::SolidContact &contact, fem::ElasticSolid &solid,
+                                      contact::ContactLaw *law) const;
+  PetscErrorCode Analyse(RunContext &ctx);
+  PetscErrorCode ReportSI(RunContext &ctx, const nlohmann::json &figures);
+
+  // Options.
+  PetscInt arrangement_ = 1, layers_ = 4, fluid_mode_ = 0, history_ = 0, max_steps_ = 200000;
+  PetscReal porosity_ = 0.7, d_ = 8, load_ = 2e-4, compressibility_ = 0.1, density_ratio_ = 1.0, nu_ = 0.3;
+  PetscReal run_time_ = 1.5, ramp_time_ = 0.05, margin_ = 1.0, permeability_ = 0, static_modulus_ = 0;
+  PetscReal gamma_ = 0.6, stiffness_damping_ = 1.0, dry_damping_ = 0.005;
+  PetscInt dry_max_steps_ = 20000, tangent_interval_ = 5;
+  PetscBool implicit_ = PETSC_TRUE;
+  PetscReal felt_d_ = 0, felt_E_ = 0, felt_mu_ = 0;
+  lbm::FluidParams fluid_;
+  coupling::CouplingParameters coupling_;
+  fem::Partitioner partitioner_ = fem::Partitioner::Metis;
+  contact::ContactLaw law_;
+  lbm::SteadyControl steady_;
+  // Derived.
+  ColumnGeometry geom_;
+  fem::Material material_;
+  double sigma0_ = 0, E_ = 0, mu_ = 0;
+  double k_ = 0, m_static_ = 0;  // permeability (lu^2) and static modulus (lu)
+  PetscInt steps_ = 0;
+  double contact_traction_ = 0;  // the load of one crossing over one element's area
+};
+
+PetscErrorCode CompressionScene::ReadOptions(RunContext &ctx) {
+  PetscFunctionBeginUser;
+  OptionsBlock opts(ctx.comm, "compression: saturated fibre stack consolidating under load", &ctx.summary.Options());
+  PetscCall(opts.Begin());
+  PetscCall(opts.Choice("-arrangement", "layer arrangement", {"inline", "staggered"}, &arrangement_));
+  PetscCall(opts.Real("-porosity", "porosity 1 - pi d/(4 s) (s rounded to whole nodes)", &porosity_, 1 - M_PI / 4, 1,
+                      false, true));
+  PetscCall(opts.Int("-layers", "fibre layers in the column", &layers_, 2, 64));
+  PetscCall(opts.Real("-diameter_lu", "fibre diameter (lattice units)", &d_, 4, 200));
+  PetscCall(opts.Real("-load", "applied stress over the fibres' Young's modulus, sigma0/E_f", &load_, 0, 0.1, true));
+  PetscCall(opts.Choice("-load_history", "step or linear ramp", {"step", "ramp"}, &history_));
+  PetscCall(opts.Real("-ramp_time", "ramp length in consolidation times H^2/c_v", &ramp_time_, 0, 10, true));
+  PetscCall(opts.Real("-compressibility",
+                      "the fibres' estimated stack modulus over the fluid's bulk modulus rho c_s^2 (sets E_f; the "
+                      "incompressible theory needs it << 1)",
+                      &compressibility_, 0, 0.3, true));
+  PetscCall(opts.Real("-density_ratio", "fibre over fluid density", &density_ratio_, 0, 100, true));
+  PetscCall(opts.Real("-poisson_ratio", "fibre Poisson ratio", &nu_, 0, 0.5, false, true));
+  PetscCall(opts.Choice("-fluid", "saturated (lbm) or dry and static (none)", {"lbm", "none"}, &fluid_mode_));
+  PetscCall(opts.Real("-run_time", "saturated run length in consolidation times H^2/c_v", &run_time_, 0, 100, true));
+  PetscCall(opts.Int("-max_steps", "refuse a saturated run longer than this (LB steps)", &max_steps_, 1));
+  PetscCall(opts.Real("-margin", "free fluid above the top layer, in fibre diameters", &margin_, 0.25, 20));
+  PetscCall(opts.Real("-permeability", "K/d^2 of the stack if known (0: run the permeability pre-run)", &permeability_,
+                      0));
+  PetscCall(opts.Real("-static_modulus", "E_static/E_f if known (0: run the dry static compression)", &static_modulus_,
+                      0));
+  PetscCall(opts.Real("-dry_damping", "dry relaxation: mass-proportional damping (1/step)", &dry_damping_, 0, 1));
+  PetscCall(opts.Int("-dry_max_steps", "dry relaxation: step limit", &dry_max_steps_, 100));
+  PetscCall(opts.Int("-contact_tangent_interval", "FE steps between refreshes of the implicit contact tangent",
+                     &tangent_interval_, 1));
+  PetscCall(opts.Real("-newmark_gamma", "Newmark gamma (beta = (gamma + 1/2)^2/4)", &gamma_, 0.5, 1.0));
+  PetscCall(opts.Real("-rayleigh_stiffness", "stiffness-proportional damping b (steps)", &stiffness_damping_, 0));
+  PetscCall(opts.Real("-felt_diameter_m", "a physical felt's fibre diameter (m), for figures in SI (0: none)",
+                      &felt_d_, 0));
+  PetscCall(opts.Real("-felt_modulus_pa", "its fibres' Young's modulus (Pa)", &felt_E_, 0));
+  PetscCall(opts.Real("-felt_viscosity_pa_s", "its fluid's dynamic viscosity (Pa s)", &felt_mu_, 0));
+  PetscCall(lbm::ReadFluidOptions(opts, &fluid_));
+  PetscCall(lbm::ReadSteadyOptions(opts, &steady_));
+  PetscCall(coupling::ReadCouplingOptions(opts, &coupling_));
+  PetscCall(coupling::ReadPartitioner(opts, &partitioner_));
+  PetscCall(ChooseStiffness(ctx));
+  // The contact law's scales: the element size, and the load one crossing carries spread over one
+  // element's area.
+  contact::ContactScales scales;
+  scales.length = coupling_.l_fea;
+  scales.stress = sigma0_ * geom_.s * geom_.s / (coupling_.l_fea * coupling_.l_fea);
+  scales.default_sc = 0.025;
+  scales.default_sigma = 0.005;
+  scales.default_amplitude = 0.5;
+  PetscCall(contact::ReadContactLaw(opts, scales, &law_));
+  PetscCall(opts.Bool("-contact_implicit",
+                      "contact repulsion implicit in the FE step (its tangent in the operator); false: explicit, "
+                      "stable only below the critical time step",
+                      &implicit_));
+  PetscCall(opts.End());
+  PetscFunctionReturn(0);
+}
+
+// E_f from the compressibility target and a beam estimate of the stack modulus (docs/
+// microstructure.md: staggered spans bend, 3 pi (d/s)^5 with Timoshenko's shear term; inline
+// stacks are stiffer, taken as d/(2s)), so that M / (rho c_s^2) is about -compressibility.
+PetscErrorCode CompressionScene::ChooseStiffness(RunContext &ctx) {
+  PetscFunctionBeginUser;
+  const auto arr = arrangement_ == 0 ? geom::Arrangement::Inline : geom::Arrangement::Staggered;
+  PetscCall(scenes::ColumnGeometryFor(ctx.comm, arr, porosity_, d_, layers_, 0.0, &geom_));
+  const double r = geom_.d / geom_.s;
+  const double estimate = arr == geom::Arrangement::Staggered
+                              ? 3 * M_PI * std::pow(r, 5) / (1 + (7 + 6 * nu_) * r * r)
+                              : 0.5 * r;
+  E_ = compressibility_ * (fluid_.rho0 / 3.0) / estimate;
+  sigma0_ = load_ * E_;
+  mu_ = fluid_.rho0 * fluid_.Viscosity();
+  material_ = {E_, nu_, density_ratio_ * fluid_.rho0};
+  ctx.summary.Derived("youngs_modulus_lu", E_);
+  ctx.summary.Derived("stack_modulus_estimate_over_ef", estimate);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CompressionScene::ContactSetupFor(bool wet, contact::ContactSetup *setup) const {
+  PetscFunctionBeginUser;
+  setup->law = law_;
+  if (wet) {
+    setup->law.viscosity = mu_;
+    setup->law.cutoff = 1.0;
+  } else {
+    setup->law.viscosity = 0;
+  }
+  setup->planes = {contact::Plane{{0, 0, 1}, 0.0, {0, 0, 0}}};  // the bottom wall
+  setup->period = {geom_.s, geom_.s, 0};
+  setup->probe_spacing = 0.5;  // half a lattice spacing
+  setup->depth = 0.5;  // lattice spacings of interpenetration still found
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CompressionScene::Run(RunContext &ctx) {
+  fem::ElasticSolid solid;
+  fem::SolidSurface surface;
+  PetscFunctionBeginUser;
+  // 1. The column: the onset gap between layers, the mesh, the symmetry conditions.
+  geom_.gap = law_.sc;
+  ctx.summary.Derived("spacing_lu", geom_.s);
+  ctx.summary.Derived("column_height", geom_.Height());
+  ctx.summary.Derived("porosity", geom_.porosity);
+  ctx.summary.Derived("sigma0", sigma0_);
+  ctx.summary.Derived("viscosity", mu_);
+  ctx.summary.Derived("rho_s", material_.rho);
+  ctx.summary.Derived("rho_f", fluid_.rho0);
+  ctx.summary.Derived("contact_sc_lu", law_.sc);
+  ctx.summary.Derived("contact_sigma_lu", law_.sigma);
+  ctx.summary.Derived("contact_amplitude_lu", law_.amplitude);
+  {
+    ScopedTimer t(ctx.timers, Module::Setup);
+    PetscCall(scenes::BuildColumnSolid(ctx.comm, geom_, material_, coupling_.l_fea, ctx.Path("column.msh"),
+                                       partitioner_, &solid));
+    PetscCall(surface.Build(solid));
+  }
+  ctx.summary.Derived("fe_dofs", (long long)solid.NumGlobalDofs());
+  ctx.summary.Figure("porosity", geom_.porosity);
+  ctx.summary.Reference("porosity", porosity_);
+  // 2. The dry static compression (E_static) and the permeability of the undeformed stack.
+  if (static_modulus_ > 0)
+    m_static_ = static_modulus_ * E_;
+  else
+    PetscCall(DryRun(ctx, solid, surface));
+  ctx.summary.Derived("m_static", m_static_);
+  ctx.summary.Figure("estatic_over_ef", m_static_ / E_);
+  PetscCheck(m_static_ < 0.1 * fluid_.rho0 / 3, ctx.comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "the stack's static modulus %.3g (lattice) is %.2f of the fluid's bulk modulus 1/3: the incompressible "
+             "poroelastic theory needs << 1; lower -compressibility (now %g)",
+             m_static_, m_static_ * 3 / fluid_.rho0, compressibility_);
+  if (fluid_mode_ == 1) {
+    PetscCall(ctx.CheckOptionsUsed());
+    PetscFunctionReturn(0);
+  }
+  if (permeability_ > 0)
+    k_ = permeability_ * geom_.d * geom_.d;
+  else
+    PetscCall(PermeabilityRun(ctx));
+  ctx.summary.Derived("k_permeability", k_);
+  ctx.summary.Figure("k_over_d2", k_ / (geom_.d * geom_.d));
+  // 3. The saturated column, then the fit and the prediction.
+  PetscCall(WetRun(ctx, solid, surface));
+  PetscCall(Analyse(ctx));
+  PetscFunctionReturn(0);
+}
+
+// The dry stack under the same load and contact law, to rest: damped Newmark (mass-proportional
+// damping -dry_damping) with the contact implicit, until the top layer's displacement changes by
+// less than 1e-6 of itself over 100 steps. (ContactStatics, the fixed-point solve the hertz scene
+// uses, stalls here: the faceted crossings of coarse fibres switch their contact sets between
+// iterations, which damped dynamics rides through.)
+PetscErrorCode CompressionScene::DryRun(RunContext &ctx, fem::ElasticSolid &solid, fem::SolidSurface &surface) {
+  contact::SolidContact contact;
+  contact::ContactSetup setup;
+  contact::ImplicitContact implicit;
+  std::unique_ptr<fem::TimeIntegrator> integrator;
+  Vec F;
+  PetscFunctionBeginUser;
+  ScopedTimer t(ctx.timers, Module::Contact);
+  PetscCall(ContactSetupFor(false, &setup));
+  PetscCall(contact.Setup(surface, setup, [](PetscInt tag) { return tag >= 1001 && tag < 2000; }));
+  PetscCall(solid.CreateVector(&F));
+  PetscCall(scenes::AddColumnLoad(solid, geom_, sigma0_, F));
+  fem::NewmarkParameters np;
+  np.dt = 1.0;
+  np.gamma = gamma_;
+  np.beta = 0.25 * (gamma_ + 0.5) * (gamma_ + 0.5);
+  np.rayleigh_mass = dry_damping_;
+  PetscCall(fem::CreateIntegrator(solid, np, F, &integrator));
+  PetscCall(integrator->Initialize(nullptr, nullptr));
+  PetscCall(surface.Update(*integrator));
+  PetscCall(implicit.Setup(solid, *integrator, contact, tangent_interval_));
+  std::vector<double> uz;
+  double previous = 0;
+  PetscInt step = 0;
+  bool rest = false;
+  for (step = 1; step <= dry_max_steps_ && !rest; ++step) {
+    PetscCall(implicit.BeforeStep());
+    PetscCall(integrator->Step());
+    PetscCall(surface.Update(*integrator));
+    if (step % 100) continue;
+    PetscCall(scenes::LayerDisplacements(solid, geom_, integrator->Displacement(), &uz));
+    PetscCheck(std::isfinite(uz.back()), ctx.comm, PETSC_ERR_FP,
+               "compression: the dry relaxation diverged at step %" PetscInt_FMT "; raise -contact_sigma", step);
+    rest = step > 200 && std::fabs(uz.back() - previous) <= 1e-6 * std::fabs(uz.back());
+    previous = uz.back();
+  }
+  PetscCheck(rest, ctx.comm, PETSC_ERR_NOT_CONVERGED,
+             "compression: the dry stack did not come to rest in %" PetscInt_FMT
+             " steps (top layer still moving); raise -dry_max_steps or -dry_damping",
+             dry_max_steps_);
+  const double strain = -uz.back() / geom_.Height();
+  m_static_ = sigma0_ / strain;
+  ctx.summary.Extra("dry_layer_displacements", uz);
+  ctx.summary.Derived("dry_steps", (long long)step);
+  ctx.summary.Derived("dry_min_gap", contact.Totals().min_gap);
+  ctx.summary.Figure("static_strain", strain);
+  PetscCall(PetscPrintf(ctx.comm,
+                        "compression: dry static strain %.4g at sigma0/E_f = %g: E_static/E_f = %.4g (%" PetscInt_FMT
+                        " steps to rest, smallest gap %.3g, %" PetscInt_FMT " probes in contact)\n",
+                        strain, load_, m_static_ / E_, step, contact.Totals().min_gap, contact.Totals().active));
+  PetscCall(fem::WriteSolidFields(solid, integrator->Displacement(), ctx.output_dir, "dry", 0, 0.0));
+  PetscCall(VecDestroy(&F));
+  PetscFunctionReturn(0);
+}
+
+// Through-plane permeability of the undeformed stack: fibre-cell's periodic unit cell (rigid
+// analytic cylinders, layer pitch d), body-force driven Stokes flow, K = mu U / G.
+PetscErrorCode CompressionScene::PermeabilityRun(RunContext &ctx) {
+  std::unique_ptr<geom::Assembly> cell;
+  lbm::CellFlowSetup setup;
+  lbm::CellFlowResult res;
+  PetscFunctionBeginUser;
+  const double height = geom::StackPeriodLayers(geom_.arrangement) * geom_.d;
+  PetscCheck(std::fabs(height - std::round(height)) < 1e-9, ctx.comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "-diameter_lu %g: the permeability cell (%d d) is not a whole number of nodes; give -permeability or a d "
+             "with %d d whole",
+             geom_.d, geom::StackPeriodLayers(geom_.arrangement), geom::StackPeriodLayers(geom_.arrangement));
+  PetscCall(geom::BuildStackUnitCell(ctx.comm, geom_.d, geom_.s, geom_.arrangement, &cell));
+  setup.n[0] = setup.n[1] = (PetscInt)geom_.s;
+  setup.n[2] = (PetscInt)std::lround(height);
+  setup.axis = 2;
+  setup.drive = lbm::Drive::BodyForce;
+  setup.fluid = fluid_;
+  setup.steady = steady_;
+  setup.gradient = mu_ * 1e-3 / (0.02 * geom_.d * geom_.d);  // U near 1e-3 for K ~ 0.02 d^2
+  setup.expected_velocity = 1e-3;
+  setup.output_dir = ctx.output_dir;
+  setup.name = "permeability";
+  setup.progress_interval = ctx.progress_interval;
+  PetscCall(lbm::RunCellFlow(ctx.comm, ctx.timers, *cell, setup, [&] { return ctx.CheckOptionsUsed(); }, &res));
+  k_ = mu_ * res.velocity / setup.gradient;
+  PetscCall(PetscPrintf(ctx.comm, "compression: permeability K/d^2 = %.4g (through the layers, %" PetscInt_FMT " steps)\n",
+                        k_ / (geom_.d * geom_.d), res.steady.steps));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CompressionScene::CheckContactTimeStep(RunContext &ctx, contact::SolidContact &contact,
+                                                      fem::ElasticSolid &solid, contact::ContactLaw *law) const {
+  double m_a;
+  PetscFunctionBeginUser;
+  PetscCall(contact.MinMassPerArea(solid.LumpedMass(), &m_a));
+  const double dt = coupling_.lb_steps_per_fe;
+  // The lubrication dashpot is capped at half its explicit limit (law.h).
+  law->max_lubrication = m_a / dt;
+  contact.Geometry().SetLaw(*law);
+  const double traction = contact_traction_;
+  const double dt_crit = contact::CriticalTimeStep(*law, m_a, traction, contact.MaxCurvatureSum());
+  ctx.summary.Derived("contact_critical_dt", dt_crit);
+  ctx.summary.Derived("contact_mass_per_area", m_a);
+  PetscCall(PetscPrintf(ctx.comm, "compression: explicit contact stable time step %.3g (FE step %g, mass per area %.3g)%s\n",
+                        dt_crit, dt, m_a, implicit_ ? "; the repulsion is implicit" : ""));
+  PetscCheck(implicit_ || dt < dt_crit, ctx.comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "the explicit contact repulsion is too stiff for the time step: stable for dt < %.3g (2 sqrt(m_a/k), m_a = "
+             "%.3g, k = (A + p)/sigma = %.3g) but the FE step is %g; raise -contact_sigma, lower -contact_amplitude or "
+             "use -contact_implicit",
+             dt_crit, m_a, (law->amplitude + traction) / law->sigma, dt);
+  (void)ctx;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CompressionScene::WetRun(RunContext &ctx, fem::ElasticSolid &solid, fem::SolidSurface &surface) {
+  std::unique_ptr<fem::TimeIntegrator> integrator;
+  contact::SolidContact contact;
+  contact::ContactSetup csetup;
+  lbm::LatticeFluid lf;
+  coupling::CoupledSolid coupled;
+  Vec load, full_load;
+  PetscFunctionBeginUser;
+  // 1. Run length from the consolidation time H^2/c_v, c_v = K M / mu.
+  const double H = geom_.Height(), tc = H * H * mu_ / (k_ * m_static_);
+  steps_ = (PetscInt)std::ceil(run_time_ * tc);
+  ctx.summary.Derived("consolidation_time_estimate_lu", tc);
+  ctx.summary.Derived("steps", (long long)steps_);
+  PetscCheck(steps_ <= max_steps_, ctx.comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "the saturated run needs %" PetscInt_FMT " steps (%.3g consolidation times of %.4g steps) > -max_steps %"
+             PetscInt_FMT "; shorten -run_time, raise -compressibility or -max_steps",
+             steps_, run_time_, tc, max_steps_);
+  const double ramp_steps = history_ == 1 ? ramp_time_ * tc : 0.0;
+  ctx.summary.Derived("ramp_time", ramp_steps);
+  ctx.summary.Derived("load_start_time", 0.0);
+  // 2. The solid at rest, its load, Newmark at the LB time step.
+  PetscCall(solid.CreateVector(&full_load));
+  PetscCall(solid.CreateVector(&load));
+  PetscCall(scenes::AddColumnLoad(solid, geom_, sigma0_, full_load));
+  if (history_ == 0) PetscCall(VecCopy(full_load, load));
+  fem::NewmarkParameters np;
+  np.dt = (double)coupling_.lb_steps_per_fe;
+  np.gamma = gamma_;
+  np.beta = 0.25 * (gamma_ + 0.5) * (gamma_ + 0.5);
+  np.rayleigh_stiffness = stiffness_damping_;
+  {
+    ScopedTimer t(ctx.timers, Module::Setup);
+    PetscCall(fem::CreateIntegrator(solid, np, load, &integrator));
+    PetscCall(integrator->Initialize(nullptr, nullptr));
+    PetscCall(surface.Update(*integrator));
+  }
+  // 3. The fluid: periodic across, walls below (the impermeable bottom) and above the free fluid.
+  const PetscInt nz = (PetscInt)std::ceil(H + margin_ * geom_.d);
+  const PetscInt n[3] = {(PetscInt)geom_.s, (PetscInt)geom_.s, nz};
+  const bool periodic[3] = {true, true, false};
+  ctx.summary.Derived("lattice", std::vector<PetscInt>{n[0], n[1], n[2]});
+  coupling::MeshPlacement place;
+  place.wetted = [](PetscInt tag) { return tag >= 1001 && tag < 2000; };
+  {
+    ScopedTimer t(ctx.timers, Module::Setup);
+    PetscCall(lf.Setup(ctx.comm, n, periodic, fluid_));
+    const double zero[3] = {0, 0, 0};
+    PetscCall(lf.Initialise(fluid_.rho0, zero));
+    PetscCall(coupled.Setup(lf, {true, true, false}, surface, *integrator, place, coupling_, ctx.timers));
+    PetscCall(ContactSetupFor(true, &csetup));
+    PetscCall(contact.Setup(surface, csetup, place.wetted));
+  }
+  contact_traction_ = sigma0_ * geom_.s * geom_.s / (coupling_.l_fea * coupling_.l_fea);
+  ctx.summary.Derived("contact_traction_lu", contact_traction_);
+  contact::ContactLaw wet_law = csetup.law;
+  PetscCall(CheckContactTimeStep(ctx, contact, solid, &wet_law));
+  contact::ImplicitContact implicit;
+  PetscCall(implicit.Setup(solid, *integrator, contact, tangent_interval_));
+  coupled.BeforeSolidStep([&]() -> PetscErrorCode {
+    PetscFunctionBeginUser;
+    ScopedTimer t(ctx.timers, Module::Contact);
+    if (implicit_)
+      PetscCall(implicit.BeforeStep());
+    else
+      PetscCall(contact.Apply());
+    PetscFunctionReturn(0);
+  });
+  PetscCall(ctx.CheckOptionsUsed());
+  // 4. Consolidation: every step LB -> forces + contact -> Newmark -> move; a CSV row now and then.
+  TimeSeries csv;
+  std::vector<std::string> cols = {"step", "time", "top_displacement", "bottom_pressure", "top_flux", "min_gap"};
+  for (PetscInt k = 0; k < geom_.layers; ++k) cols.push_back("layer_" + std::to_string(k));
+  PetscCall(csv.Open(ctx.comm, ctx.Path("column.csv"), cols));
+  const PetscInt kflux = std::min<PetscInt>(nz - 2, (PetscInt)std::ceil(H) + 1);
+  const PetscInt every = std::max<PetscInt>(1, steps_ / 400), nfe = steps_ / coupling_.lb_steps_per_fe;
+  Progress progress(ctx.comm, nfe, 0.0, (double)n[0] * n[1] * n[2] * coupling_.lb_steps_per_fe, "MLUPS", 1e-6,
+                    ctx.progress_interval);
+  auto sample = [&](PetscInt step) -> PetscErrorCode {
+    std::vector<double> uz;
+    double p, q;
+    PetscFunctionBeginUser;
+    PetscCall(scenes::LayerDisplacements(solid, geom_, integrator->Displacement(), &uz));
+    PetscCall(scenes::ColumnFluid(lf, kflux, &p, &q));
+    PetscCheck(std::isfinite(uz.back()) && std::isfinite(p), ctx.comm, PETSC_ERR_FP,
+               "compression: non-finite top displacement or pressure at step %" PetscInt_FMT, step);
+    std::vector<double> row = {(double)step, (double)step, uz.back(), p, q, contact.Totals().min_gap};
+    row.insert(row.end(), uz.begin(), uz.end());
+    PetscCall(csv.Append(row));
+    PetscFunctionReturn(0);
+  };
+  PetscCall(sample(0));
+  const double t_lb = ctx.timers.Seconds(Module::LBM), t_fe = ctx.timers.Seconds(Module::FE),
+               t_cp = ctx.timers.Seconds(Module::Coupling), t_ct = ctx.timers.Seconds(Module::Contact);
+  for (PetscInt s = 1; s <= nfe; ++s) {
+    const PetscInt step = s * coupling_.lb_steps_per_fe;
+    if (history_ == 1) PetscCall(VecAXPBY(load, std::min(1.0, step / std::max(ramp_steps, 1.0)), 0.0, full_load));
+    PetscCall(coupled.Step());
+    PetscCall(progress.Update(s));
+    if (step % every == 0 || s == nfe) PetscCall(sample(step));
+  }
+  PetscCall(csv.Close());
+  const double per = 1e3 / std::max<PetscInt>(1, steps_);
+  const double ms[4] = {per * (ctx.timers.Seconds(Module::LBM) - t_lb), per * (ctx.timers.Seconds(Module::FE) - t_fe),
+                        per * (ctx.timers.Seconds(Module::Coupling) - t_cp),
+                        per * (ctx.timers.Seconds(Module::Contact) - t_ct)};
+  ctx.summary.Extra("ms_per_step", {{"lbm", ms[0]}, {"fe", ms[1]}, {"coupling", ms[2]}, {"contact", ms[3]}});
+  ctx.summary.Figure("fe_over_lb", ms[1] / ms[0]);
+  ctx.summary.Figure("coupling_over_lb", ms[2] / ms[0]);
+  ctx.summary.Figure("contact_over_lb", ms[3] / ms[0]);
+  PetscCall(PetscPrintf(ctx.comm, "  ms per LB step: LB %.3f, FE %.3f, coupling %.3f, contact %.3f\n", ms[0], ms[1],
+                        ms[2], ms[3]));
+  {
+    ScopedTimer t(ctx.timers, Module::IO);
+    PetscCall(fem::WriteSolidFields(solid, integrator->Displacement(), ctx.output_dir, "column", steps_,
+                                    (double)steps_));
+  }
+  PetscCall(VecDestroy(&load));
+  PetscCall(VecDestroy(&full_load));
+  PetscFunctionReturn(0);
+}
+
+// python/lbfe/consolidation.py on the run directory: the fit, the prediction, the figures.
+PetscErrorCode CompressionScene::Analyse(RunContext &ctx) {
+  int status = 0;
+  PetscFunctionBeginUser;
+  ScopedTimer t(ctx.timers, Module::IO);
+  PetscCall(ctx.WriteSummary());  // the analysis reads summary.json's derived values
+  PetscCall(RunPythonModule(ctx.comm, "lbfe.consolidation", {ctx.output_dir, "--json"}, ctx.Path("consolidation.log"),
+                            &status));
+  PetscCheck(status == 0, ctx.comm, PETSC_ERR_LIB,
+             "the consolidation analysis failed (status %d); see %s (the run's data are in %s)", status,
+             ctx.Path("consolidation.log").c_str(), ctx.Path("column.csv").c_str());
+  nlohmann::json result;
+  PetscCall(Summary::Read(ctx.Path("consolidation.json"), &result));
+  const auto &f = result["figures"];
+  auto get = [&](const char *k) { return f.contains(k) && f[k].is_number() ? f[k].get<double>() : NAN; };
+  const double eb = get("eb"), eavg = get("eavg");
+  ctx.summary.Figure("eb_over_ef", eb / E_);
+  ctx.summary.Reference("eb_over_ef", m_static_ / E_);
+  ctx.summary.Figure("eavg_over_ef", eavg / E_);
+  ctx.summary.Figure("final_strain", sigma0_ / eavg);
+  ctx.summary.Figure("fit_rms_error", get("fit_rms_error"));
+  ctx.summary.Figure("prediction_rms_error", get("prediction_rms_error"));
+  ctx.summary.Figure("consolidation_time_lu", get("consolidation_time"));
+  ctx.summary.Figure("run_time_factor", get("run_time_factor"));
+  PetscCall(PetscPrintf(ctx.comm,
+                        "compression: E_b/E_f = %.4g (fit), E_avg/E_f = %.4g, E_static/E_f = %.4g, K/d^2 = %.4g; fit "
+                        "rms %.2f%%, prediction rms %.2f%%\n",
+                        eb / E_, eavg / E_, m_static_ / E_, k_ / (geom_.d * geom_.d), 100 * get("fit_rms_error"),
+                        100 * get("prediction_rms_error")));
+  PetscCall(ReportSI(ctx, f));
+  PetscFunctionReturn(0);
+}
+
+// Given a physical felt (fibre diameter, E_f, fluid viscosity), the figures in SI.
+PetscErrorCode CompressionScene::ReportSI(RunContext &ctx, const nlohmann::json &figures) {
+  PetscFunctionBeginUser;
+  if (felt_d_ <= 0 || felt_E_ <= 0 || felt_mu_ <= 0) PetscFunctionReturn(0);
+  const double eb = figures.value("eb", 0.0) / E_ * felt_E_, K = k_ / (geom_.d * geom_.d) * felt_d_ * felt_d_;
+  const double H = geom_.Height() / geom_.d * felt_d_, cv = K * eb / felt_mu_;
+  ctx.summary.Figure("eb_pa", eb);
+  ctx.summary.Figure("k_m2", K);
+  ctx.summary.Figure("cv_m2_s", cv);
+  ctx.summary.Figure("consolidation_time_s", H * H / cv);
+  PetscFunctionReturn(0);
+}
+
+}  // namespace
+
+LBFE_REGISTER_SCENE(CompressionScene, "compression",
+                    "saturated fibre stack under load: consolidation, fitted E_b, prediction vs de Boer/Terzaghi");
+
+}  // namespace lbfe
