@@ -60,6 +60,13 @@ struct ContactLaw {
     if (amplitude <= 0 || s >= sc) return 0.0;
     return amplitude / sigma * std::exp((sc - std::fmax(s, LinearGap())) / sigma);
   }
+  // The stiffness an implicit or iterative solve should expect at gap s: the repulsion's, and its
+  // onset value A/sigma a little before the onset (within 2 sigma), so that a contact about to close
+  // is already held.
+  double TangentStiffness(double s) const {
+    if (amplitude <= 0 || s >= sc + 2 * sigma) return 0.0;
+    return s < sc ? RepulsionStiffness(s) : amplitude / sigma;
+  }
   // Lubrication traction per unit approach speed (stress x time / length), curvature sum lambda.
   double LubricationCoefficient(double s, double lambda) const {
     if (!Lubricated() || s >= cutoff) return 0.0;

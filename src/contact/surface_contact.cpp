@@ -292,7 +292,7 @@ void SurfaceContact::ProbeTriangle(const ContactGeometry &g, PetscInt t, Contact
         out->force[u[k]][a] += hw[k] * f * n[a];
       }
     if (tangent) {
-      const double kc = 0.5 * setup_.law.RepulsionStiffness(best) * area;
+      const double kc = 0.5 * setup_.law.TangentStiffness(best) * area;
       for (int k = 0; k < 3; ++k) {
         AddOuter(&out->stiffness[v[k]], w[k] * kc, n);
         AddOuter(&out->stiffness[u[k]], hw[k] * kc, n);
@@ -339,7 +339,7 @@ void SurfaceContact::ProbePlanes(const ContactGeometry &g, PetscInt t, ContactRe
         for (int a = 0; a < 3; ++a) out->force[v[k]][a] += w[k] * f * pl.normal[a];
       for (int a = 0; a < 3; ++a) out->plane_force[ip][a] -= f * pl.normal[a];
       if (tangent) {
-        const double kc = setup_.law.RepulsionStiffness(s) * area;
+        const double kc = setup_.law.TangentStiffness(s) * area;
         for (int k = 0; k < 3; ++k) AddOuter(&out->stiffness[v[k]], w[k] * kc, pl.normal);
       }
     }

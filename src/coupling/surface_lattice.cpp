@@ -993,6 +993,7 @@ PetscErrorCode SurfaceLattice::EvaluateLinks() {
       else
         nearest = std::min(nearest, clearance);
     }
+    if (best.tri < 0) SeamCrossing(l, &best);
     PetscCheck(best.tri >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
                "link from fluid node (%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT
                ") along direction %d into body %d crosses none of its triangles: the body's surface is not "
@@ -1005,6 +1006,30 @@ PetscErrorCode SurfaceLattice::EvaluateLinks() {
     set_.drift[l] = keep ? tri_drift_[winner] : 0.0;
   }
   PetscFunctionReturn(0);
+}
+
+// A body whose open surface is closed by its periodic image (a fibre ending on a periodic face,
+// MeshPlacement::wetted) has a seam where its end ring meets the image's: the two rings coincide at
+// rest but not exactly once the ends deform, and a link through the crack between them crosses no
+// triangle. Such a link takes the point of the body's candidate triangles nearest its midpoint,
+// at q = 1/2; links farther than one spacing from every candidate stay an error (a hole).
+void SurfaceLattice::SeamCrossing(size_t l, CutLink *best) {
+  const Vec3 &o = set_.origin[l];
+  Vec3 mid;
+  for (int a = 0; a < 3; ++a) mid[a] = o[a] + 0.5 * kVelocity[best->dir][a];
+  double nearest = 1.0;
+  for (PetscInt k = set_.cand_begin[l]; k < set_.cand_begin[l + 1]; ++k) {
+    const Placed &pl = placed_[set_.cand_items[k]];
+    if (pl.body != best->body) continue;
+    const Vec3 w = ClosestPointWeights(mid, pl.p[0], pl.p[1], pl.p[2]);
+    const double d = std::sqrt(Distance2(Combine(pl.p, w), mid));
+    if (d >= nearest) continue;
+    nearest = d;
+    best->tri = pl.tri;
+    best->w = w;
+    best->q = 0.5;
+  }
+  if (best->tri >= 0) ++seam_links_;
 }
 
 bool SurfaceLattice::ClosestOnBody(PetscInt r, PetscInt body, FlippedNode *out) const {

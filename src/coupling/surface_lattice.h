@@ -143,6 +143,8 @@ class SurfaceLattice {
   // candidates and crossings computed exactly (searched or re-tested), since Setup.
   PetscInt PartialCollections() const { return partial_collections_; }
   PetscInt FullSearches() const { return full_searches_; }
+  // Links that crossed no triangle and took the nearest point of their body (a periodic seam).
+  PetscInt SeamLinks() const { return seam_links_; }
   PetscInt ExactEvaluations() const { return exact_evaluations_; }
   // Whether the last Update changed the link list (which links, in which order), so that only the
   // link velocities need handing on when it did not.
@@ -235,6 +237,7 @@ class SurfaceLattice {
   // Covered and uncovered owned nodes among swept_, whose states before the update are old_state.
   PetscErrorCode FindFlipped(const std::vector<int32_t> &old_state);
   bool ClosestOnBody(PetscInt r, PetscInt body, FlippedNode *out) const;
+  void SeamCrossing(size_t l, CutLink *best);
 
   PetscInt Linear(PetscInt rx, PetscInt ry, PetscInt rz) const { return (rz * dim_[1] + ry) * dim_[0] + rx; }
   Vec3 Position(PetscInt rx, PetscInt ry, PetscInt rz) const {
@@ -288,7 +291,7 @@ class SurfaceLattice {
   std::vector<PetscInt> evaluated_;  // ReEvaluated()
   std::vector<FlippedNode> covered_, uncovered_;
   PetscInt reclassified_ = 0, layout_builds_ = 0, link_collections_ = 0, partial_collections_ = 0, full_searches_ = 0,
-           exact_evaluations_ = 0;
+           exact_evaluations_ = 0, seam_links_ = 0;
   UpdateSeconds seconds_;
   bool built_ = false;
 };

@@ -56,7 +56,7 @@ class CompressionScene : public Scene {
   PetscReal porosity_ = 0.7, d_ = 8, load_ = 2e-4, compressibility_ = 0.1, density_ratio_ = 1.0, nu_ = 0.3;
   PetscReal run_time_ = 1.5, ramp_time_ = 0.05, margin_ = 1.0, permeability_ = 0, static_modulus_ = 0;
   PetscReal gamma_ = 0.6, stiffness_damping_ = 1.0, dry_damping_ = 0.005;
-  PetscInt dry_max_steps_ = 20000, tangent_interval_ = 5;
+  PetscInt dry_max_steps_ = 20000, tangent_interval_ = 1;
   PetscBool implicit_ = PETSC_TRUE;
   PetscReal felt_d_ = 0, felt_E_ = 0, felt_mu_ = 0;
   lbm::FluidParams fluid_;
@@ -101,7 +101,7 @@ PetscErrorCode CompressionScene::ReadOptions(RunContext &ctx) {
                       0));
   PetscCall(opts.Real("-dry_damping", "dry relaxation: mass-proportional damping (1/step)", &dry_damping_, 0, 1));
   PetscCall(opts.Int("-dry_max_steps", "dry relaxation: step limit", &dry_max_steps_, 100));
-  PetscCall(opts.Int("-contact_tangent_interval", "FE steps between refreshes of the implicit contact tangent",
+  PetscCall(opts.Int("-contact_tangent_interval", "FE steps between checks of the implicit contact tangent (refreshed when it outgrows the spring)",
                      &tangent_interval_, 1));
   PetscCall(opts.Real("-newmark_gamma", "Newmark gamma (beta = (gamma + 1/2)^2/4)", &gamma_, 0.5, 1.0));
   PetscCall(opts.Real("-rayleigh_stiffness", "stiffness-proportional damping b (steps)", &stiffness_damping_, 0));
