@@ -55,7 +55,7 @@ class CompressionScene : public Scene {
   PetscInt arrangement_ = 1, layers_ = 4, fluid_mode_ = 0, history_ = 0, max_steps_ = 200000;
   PetscReal porosity_ = 0.7, d_ = 8, load_ = 2e-4, compressibility_ = 0.1, density_ratio_ = 1.0, nu_ = 0.3;
   PetscReal run_time_ = 1.5, ramp_time_ = 0.05, margin_ = 1.0, permeability_ = 0, static_modulus_ = 0;
-  PetscReal gamma_ = 0.6, stiffness_damping_ = 1.0, dry_damping_ = 0.005;
+  PetscReal gamma_ = 0.6, stiffness_damping_ = 1.0, dry_damping_ = 0.005, tangent_scale_ = 4.0;
   PetscInt dry_max_steps_ = 20000, tangent_interval_ = 1;
   PetscBool implicit_ = PETSC_TRUE;
   PetscReal felt_d_ = 0, felt_E_ = 0, felt_mu_ = 0;
@@ -103,6 +103,10 @@ PetscErrorCode CompressionScene::ReadOptions(RunContext &ctx) {
   PetscCall(opts.Int("-dry_max_steps", "dry relaxation: step limit", &dry_max_steps_, 100));
   PetscCall(opts.Int("-contact_tangent_interval", "FE steps between checks of the implicit contact tangent (refreshed when it outgrows the spring)",
                      &tangent_interval_, 1));
+  PetscCall(opts.Real("-contact_tangent_scale",
+                      "the implicit contact spring over the lumped contact tangent (>= 2 for body pairs, whose "
+                      "consistent tangent is up to twice the lumped one, plus margin for its growth)",
+                      &tangent_scale_, 1, 100));
   PetscCall(opts.Real("-newmark_gamma", "Newmark gamma (beta = (gamma + 1/2)^2/4)", &gamma_, 0.5, 1.0));
   PetscCall(opts.Real("-rayleigh_stiffness", "stiffness-proportional damping b (steps)", &stiffness_damping_, 0));
   PetscCall(opts.Real("-felt_diameter_m", "a physical felt's fibre diameter (m), for figures in SI (0: none)",
@@ -244,7 +248,7 @@ PetscErrorCode CompressionScene::DryRun(RunContext &ctx, fem::ElasticSolid &soli
   PetscCall(fem::CreateIntegrator(solid, np, F, &integrator));
   PetscCall(integrator->Initialize(nullptr, nullptr));
   PetscCall(surface.Update(*integrator));
-  PetscCall(implicit.Setup(solid, *integrator, contact, tangent_interval_));
+  PetscCall(implicit.Setup(solid, *integrator, contact, tangent_interval_, tangent_scale_));
   std::vector<double> uz;
   double previous = 0;
   PetscInt step = 0;
@@ -391,7 +395,7 @@ PetscErrorCode CompressionScene::WetRun(RunContext &ctx, fem::ElasticSolid &soli
   contact::ContactLaw wet_law = csetup.law;
   PetscCall(CheckContactTimeStep(ctx, contact, solid, &wet_law));
   contact::ImplicitContact implicit;
-  PetscCall(implicit.Setup(solid, *integrator, contact, tangent_interval_));
+  PetscCall(implicit.Setup(solid, *integrator, contact, tangent_interval_, tangent_scale_));
   coupled.BeforeSolidStep([&]() -> PetscErrorCode {
     PetscFunctionBeginUser;
     ScopedTimer t(ctx.timers, Module::Contact);
@@ -404,7 +408,8 @@ PetscErrorCode CompressionScene::WetRun(RunContext &ctx, fem::ElasticSolid &soli
   PetscCall(ctx.CheckOptionsUsed());
   // 4. Consolidation: every step LB -> forces + contact -> Newmark -> move; a CSV row now and then.
   TimeSeries csv;
-  std::vector<std::string> cols = {"step", "time", "top_displacement", "bottom_pressure", "top_flux", "min_gap"};
+  std::vector<std::string> cols = {"step", "time", "top_displacement", "bottom_pressure", "top_flux", "min_gap",
+                                   "max_solid_speed"};
   for (PetscInt k = 0; k < geom_.layers; ++k) cols.push_back("layer_" + std::to_string(k));
   PetscCall(csv.Open(ctx.comm, ctx.Path("column.csv"), cols));
   const PetscInt kflux = std::min<PetscInt>(nz - 2, (PetscInt)std::ceil(H) + 1);
@@ -419,7 +424,9 @@ PetscErrorCode CompressionScene::WetRun(RunContext &ctx, fem::ElasticSolid &soli
     PetscCall(scenes::ColumnFluid(lf, kflux, &p, &q));
     PetscCheck(std::isfinite(uz.back()) && std::isfinite(p), ctx.comm, PETSC_ERR_FP,
                "compression: non-finite top displacement or pressure at step %" PetscInt_FMT, step);
-    std::vector<double> row = {(double)step, (double)step, uz.back(), p, q, contact.Totals().min_gap};
+    PetscReal vmax;
+    PetscCall(VecNorm(integrator->Velocity(), NORM_INFINITY, &vmax));
+    std::vector<double> row = {(double)step, (double)step, uz.back(), p, q, contact.Totals().min_gap, vmax};
     row.insert(row.end(), uz.begin(), uz.end());
     PetscCall(csv.Append(row));
     PetscFunctionReturn(0);
