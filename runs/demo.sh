@@ -11,3 +11,6 @@ else
   "$BUILD/lbfe" -options_file runs/demo.opts -output "$OUT" </dev/null
 fi
 /usr/bin/python3 -m lbfe.report "$OUT"
+if [[ -f "$OUT/column.csv" ]]; then
+  /usr/bin/python3 -m lbfe.plot "$OUT" && echo "demo: plot $OUT/compression.png"
+fi

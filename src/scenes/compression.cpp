@@ -52,9 +52,9 @@ class CompressionScene : public Scene {
   PetscErrorCode ReportSI(RunContext &ctx, const nlohmann::json &figures);
 
   // Options.
-  PetscInt arrangement_ = 1, layers_ = 4, fluid_mode_ = 0, history_ = 0, max_steps_ = 200000;
-  PetscReal porosity_ = 0.7, d_ = 8, load_ = 2e-4, compressibility_ = 0.1, density_ratio_ = 1.0, nu_ = 0.3;
-  PetscReal run_time_ = 1.5, ramp_time_ = 0.05, margin_ = 1.0, permeability_ = 0, static_modulus_ = 0;
+  PetscInt arrangement_ = 1, layers_ = 4, fluid_mode_ = 0, history_ = 1, max_steps_ = 200000;
+  PetscReal porosity_ = 0.7, d_ = 8, load_ = 2e-4, compressibility_ = 0.1, density_ratio_ = 50.0, nu_ = 0.3;
+  PetscReal run_time_ = 0.45, ramp_time_ = 0.1, margin_ = 1.0, permeability_ = 0, static_modulus_ = 0;
   PetscReal gamma_ = 0.6, stiffness_damping_ = 1.0, dry_damping_ = 0.005, tangent_scale_ = 4.0;
   PetscInt dry_max_steps_ = 20000, tangent_interval_ = 1;
   PetscBool implicit_ = PETSC_TRUE;
@@ -117,12 +117,10 @@ PetscErrorCode CompressionScene::ReadOptions(RunContext &ctx) {
   PetscCall(lbm::ReadSteadyOptions(opts, &steady_));
   PetscCall(coupling::ReadCouplingOptions(opts, &coupling_));
   PetscCall(coupling::ReadPartitioner(opts, &partitioner_));
-  PetscCall(ChooseStiffness(ctx));
-  // The contact law's scales: the element size, and the load one crossing carries spread over one
-  // element's area.
+  // The contact law in units of its scales (the element size, and the load of one crossing over
+  // one element's area); Run scales it once the geometry and the load are known.
   contact::ContactScales scales;
-  scales.length = coupling_.l_fea;
-  scales.stress = sigma0_ * geom_.s * geom_.s / (coupling_.l_fea * coupling_.l_fea);
+  scales.lattice_dx = 1.0;  // the lubrication's cut-off c and -contact_min_gap: lattice spacings
   scales.default_sc = 0.025;
   scales.default_sigma = 0.005;
   scales.default_amplitude = 0.5;
@@ -160,7 +158,6 @@ PetscErrorCode CompressionScene::ContactSetupFor(bool wet, contact::ContactSetup
   setup->law = law_;
   if (wet) {
     setup->law.viscosity = mu_;
-    setup->law.cutoff = 1.0;
   } else {
     setup->law.viscosity = 0;
   }
@@ -175,6 +172,11 @@ PetscErrorCode CompressionScene::Run(RunContext &ctx) {
   fem::ElasticSolid solid;
   fem::SolidSurface surface;
   PetscFunctionBeginUser;
+  PetscCall(ChooseStiffness(ctx));
+  const double length = coupling_.l_fea, stress = sigma0_ * geom_.s * geom_.s / (length * length);
+  law_.sc *= length;
+  law_.sigma *= length;
+  law_.amplitude *= stress;
   // 1. The column: the onset gap between layers, the mesh, the symmetry conditions.
   geom_.gap = law_.sc;
   ctx.summary.Derived("spacing_lu", geom_.s);
@@ -240,11 +242,13 @@ PetscErrorCode CompressionScene::DryRun(RunContext &ctx, fem::ElasticSolid &soli
   PetscCall(contact.Setup(surface, setup, [](PetscInt tag) { return tag >= 1001 && tag < 2000; }));
   PetscCall(solid.CreateVector(&F));
   PetscCall(scenes::AddColumnLoad(solid, geom_, sigma0_, F));
+  // Pseudo-time: the rest state does not depend on the mass, so the step is sqrt(rho_s/rho_f) (the
+  // relaxation of a solid of the fluid's density at unit steps, whatever -density_ratio is).
   fem::NewmarkParameters np;
-  np.dt = 1.0;
+  np.dt = std::sqrt(density_ratio_);
   np.gamma = gamma_;
   np.beta = 0.25 * (gamma_ + 0.5) * (gamma_ + 0.5);
-  np.rayleigh_mass = dry_damping_;
+  np.rayleigh_mass = dry_damping_ / np.dt;
   PetscCall(fem::CreateIntegrator(solid, np, F, &integrator));
   PetscCall(integrator->Initialize(nullptr, nullptr));
   PetscCall(surface.Update(*integrator));
