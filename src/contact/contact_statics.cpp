@@ -8,8 +8,10 @@ namespace lbfe::contact {
 PetscErrorCode ReadStaticsOptions(OptionsBlock &opts, StaticsParameters *p) {
   PetscBool monitor = p->monitor ? PETSC_TRUE : PETSC_FALSE;
   PetscFunctionBeginUser;
-  PetscCall(opts.Real("-contact_statics_rtol", "static contact solve: converged when the update is below this "
-                      "fraction of the displacement", &p->rtol, 0, 1, true));
+  PetscCall(opts.Real("-contact_statics_rtol",
+                      "static contact solve: converged when the update is below this "
+                      "fraction of the displacement",
+                      &p->rtol, 0, 1, true));
   PetscCall(opts.Int("-contact_statics_max_it", "static contact solve: iteration limit", &p->max_iterations, 1));
   PetscCall(opts.Int("-contact_statics_anderson", "static contact solve: Anderson mixing depth (0: none)",
                      &p->anderson_depth, 0, 50));
@@ -211,7 +213,8 @@ PetscErrorCode ContactStatics::Solve(Vec F, Vec u, StaticsReport *report) {
     report->change = du / PetscMax(un, PETSC_SMALL);
     if (p_.monitor)
       PetscCall(PetscPrintf(solid_->Comm(),
-                            "  contact statics %3" PetscInt_FMT ": change %.3e, max |u| %.4e, min gap %.4e, %" PetscInt_FMT
+                            "  contact statics %3" PetscInt_FMT
+                            ": change %.3e, max |u| %.4e, min gap %.4e, %" PetscInt_FMT
                             " probes in contact, max traction %.4e\n",
                             it + 1, (double)report->change, (double)un, contact_->Totals().min_gap,
                             contact_->Totals().active, contact_->Totals().max_traction));

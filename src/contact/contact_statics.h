@@ -10,23 +10,23 @@
 // pair, hence the default scale 2. A fixed point is an exact equilibrium of the discrete problem.
 #pragma once
 
+#include <vector>
+
 #include "contact/solid_contact.h"
 #include "core/options.h"
 #include "fem/elasticity.h"
 
-#include <vector>
-
 namespace lbfe::contact {
 
 struct StaticsParameters {
-  PetscReal rtol = 1e-7;          // converged when max |u_{k+1} - u_k| <= rtol max |u|
+  PetscReal rtol = 1e-7;  // converged when max |u_{k+1} - u_k| <= rtol max |u|
   PetscInt max_iterations = 400;
-  PetscInt refresh_interval = 5;  // iterations between tangent refreshes after the first few
+  PetscInt refresh_interval = 5;    // iterations between tangent refreshes after the first few
   PetscInt newton_iterations = 10;  // the first iterations refresh the tangent every time
   PetscReal tangent_scale = 2.0;
   PetscReal regularisation = 1e-3;  // D also holds this multiple of K's diagonal
-  PetscInt anderson_depth = 6;  // Anderson mixing over this many steps (0: plain iteration)
-  bool monitor = false;  // print each iteration
+  PetscInt anderson_depth = 6;      // Anderson mixing over this many steps (0: plain iteration)
+  bool monitor = false;             // print each iteration
 };
 
 // -contact_statics_rtol, -contact_statics_max_it, -contact_statics_monitor in an open OptionsBlock.

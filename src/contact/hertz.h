@@ -21,8 +21,12 @@ struct HertzPair {
 };
 
 // An elastic sphere of radius r on a rigid flat.
-inline HertzPair SphereOnFlat(double r, double E, double nu) { return {r, E / (1 - nu * nu)}; }
+inline HertzPair SphereOnFlat(double r, double E, double nu) {
+  return {r, E / (1 - nu * nu)};
+}
 // Two equal elastic spheres of radius r.
-inline HertzPair EqualSpheres(double r, double E, double nu) { return {r / 2, E / (2 * (1 - nu * nu))}; }
+inline HertzPair EqualSpheres(double r, double E, double nu) {
+  return {r / 2, E / (2 * (1 - nu * nu))};
+}
 
 }  // namespace lbfe::contact

@@ -2,7 +2,9 @@
 
 namespace lbfe::contact {
 
-ImplicitContact::~ImplicitContact() { (void)MatDestroy(&D_); }
+ImplicitContact::~ImplicitContact() {
+  (void)MatDestroy(&D_);
+}
 
 PetscErrorCode ImplicitContact::Setup(fem::ElasticSolid &solid, fem::TimeIntegrator &integrator, SolidContact &contact,
                                       PetscInt interval, double scale) {

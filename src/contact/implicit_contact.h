@@ -9,11 +9,11 @@
 // explicit (capped, law.h).
 #pragma once
 
+#include <vector>
+
 #include "contact/solid_contact.h"
 #include "fem/elasticity.h"
 #include "fem/newmark.h"
-
-#include <vector>
 
 namespace lbfe::contact {
 

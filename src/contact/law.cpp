@@ -14,8 +14,8 @@ PetscErrorCode ReadContactLaw(OptionsBlock &opts, const ContactScales &scales, C
                       "contact repulsion amplitude A, in units of the scene's contact stress (the onset stiffness "
                       "is A/sigma)",
                       &amp, 0, PETSC_MAX_REAL, true));
-  PetscCall(opts.Real("-contact_q", "lubrication multiplier q (1: Reynolds' pressure integrated over the area)", &q, 0,
-                      10));
+  PetscCall(
+      opts.Real("-contact_q", "lubrication multiplier q (1: Reynolds' pressure integrated over the area)", &q, 0, 10));
   PetscCall(opts.Real("-contact_min_gap", "gap (lattice spacings) below which the lubrication term is clipped",
                       &min_gap, 0, 1, true, true));
   law->sc = sc * scales.length;

@@ -88,8 +88,8 @@ struct ContactLaw {
 struct ContactScales {
   double length = 1;
   double stress = 1;
-  double viscosity = 0;    // mu of the fluid (0: dry run)
-  double lattice_dx = 0;   // c for the lubrication (0: none)
+  double viscosity = 0;     // mu of the fluid (0: dry run)
+  double lattice_dx = 0;    // c for the lubrication (0: none)
   double default_sc = 0.2;  // s_c / length
   double default_sigma = 0.02;
   double default_amplitude = 0.5;  // A / stress

@@ -8,13 +8,21 @@ namespace lbfe::contact {
 
 namespace {
 
-Vec3 Sub(const Vec3 &a, const Vec3 &b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-Vec3 Add(const Vec3 &a, const Vec3 &b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
+Vec3 Sub(const Vec3 &a, const Vec3 &b) {
+  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
+Vec3 Add(const Vec3 &a, const Vec3 &b) {
+  return {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
+}
 Vec3 Cross(const Vec3 &a, const Vec3 &b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
-double Dot(const Vec3 &a, const Vec3 &b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-double Norm(const Vec3 &a) { return std::sqrt(Dot(a, a)); }
+double Dot(const Vec3 &a, const Vec3 &b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+double Norm(const Vec3 &a) {
+  return std::sqrt(Dot(a, a));
+}
 
 // Ray o + t d against triangle (a, b, c) (Möller & Trumbore 1997): t and the barycentric weights of
 // the hit; false when the ray is parallel to the plane or misses the closed triangle.
@@ -349,9 +357,9 @@ void SurfaceContact::ProbePlanes(const ContactGeometry &g, PetscInt t, ContactRe
 PetscErrorCode SurfaceContact::Evaluate(const ContactGeometry &g, ContactResult *out, bool tangent) {
   PetscFunctionBeginUser;
   const size_t nt = g.tri.size();
-  PetscCheck(g.body.size() == nt && g.probe.size() == nt && g.target.size() == nt, PETSC_COMM_SELF,
-             PETSC_ERR_ARG_SIZ, "ContactGeometry: %zu triangles but %zu bodies, %zu probe and %zu target flags", nt,
-             g.body.size(), g.probe.size(), g.target.size());
+  PetscCheck(g.body.size() == nt && g.probe.size() == nt && g.target.size() == nt, PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ,
+             "ContactGeometry: %zu triangles but %zu bodies, %zu probe and %zu target flags", nt, g.body.size(),
+             g.probe.size(), g.target.size());
   PetscCheck(g.v.size() == g.x.size() && (g.curvature.empty() || g.curvature.size() == g.x.size()), PETSC_COMM_SELF,
              PETSC_ERR_ARG_SIZ, "ContactGeometry: %zu positions, %zu velocities, %zu curvatures", g.x.size(),
              g.v.size(), g.curvature.size());

@@ -51,22 +51,22 @@ struct ContactGeometry {
 std::vector<double> MeanCurvature(const ContactGeometry &g);
 
 struct ContactResult {
-  std::vector<Vec3> force;                   // per vertex of the geometry
+  std::vector<Vec3> force;                       // per vertex of the geometry
   std::vector<std::array<double, 6>> stiffness;  // per vertex: lumped tangent K_c (xx yy zz xy yz zx)
-  std::vector<Vec3> plane_force;             // force of the bodies on each plane
-  double min_gap = PETSC_MAX_REAL;           // smallest gap found (reach when none)
+  std::vector<Vec3> plane_force;                 // force of the bodies on each plane
+  double min_gap = PETSC_MAX_REAL;               // smallest gap found (reach when none)
   double max_traction = 0;
-  PetscInt active = 0;                       // probes within reach
-  PetscInt probes = 0;                       // probes evaluated
+  PetscInt active = 0;  // probes within reach
+  PetscInt probes = 0;  // probes evaluated
 };
 
 struct ContactSetup {
   ContactLaw law;
   std::vector<Plane> planes;
-  Vec3 period{0, 0, 0};       // per axis, 0: not periodic
-  double probe_spacing = 1;   // largest distance between probes
-  double depth = 1;           // how far behind the surface an interpenetrating partner is still found
-  bool body_contact = true;   // probe body pairs (false: planes only)
+  Vec3 period{0, 0, 0};      // per axis, 0: not periodic
+  double probe_spacing = 1;  // largest distance between probes
+  double depth = 1;          // how far behind the surface an interpenetrating partner is still found
+  bool body_contact = true;  // probe body pairs (false: planes only)
 };
 
 class SurfaceContact {

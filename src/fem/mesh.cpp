@@ -1,13 +1,13 @@
 #include "fem/mesh.h"
 
-#include "core/subprocess.h"
-
 #include <metis.h>
 
 #include <cstdlib>
 #include <fstream>
 #include <set>
 #include <sstream>
+
+#include "core/subprocess.h"
 
 namespace lbfe::fem {
 

@@ -95,13 +95,14 @@ PetscErrorCode CompressionScene::ReadOptions(RunContext &ctx) {
   PetscCall(opts.Real("-run_time", "saturated run length in consolidation times H^2/c_v", &run_time_, 0, 100, true));
   PetscCall(opts.Int("-max_steps", "refuse a saturated run longer than this (LB steps)", &max_steps_, 1));
   PetscCall(opts.Real("-margin", "free fluid above the top layer, in fibre diameters", &margin_, 0.25, 20));
-  PetscCall(opts.Real("-permeability", "K/d^2 of the stack if known (0: run the permeability pre-run)", &permeability_,
-                      0));
-  PetscCall(opts.Real("-static_modulus", "E_static/E_f if known (0: run the dry static compression)", &static_modulus_,
-                      0));
+  PetscCall(
+      opts.Real("-permeability", "K/d^2 of the stack if known (0: run the permeability pre-run)", &permeability_, 0));
+  PetscCall(
+      opts.Real("-static_modulus", "E_static/E_f if known (0: run the dry static compression)", &static_modulus_, 0));
   PetscCall(opts.Real("-dry_damping", "dry relaxation: mass-proportional damping (1/step)", &dry_damping_, 0, 1));
   PetscCall(opts.Int("-dry_max_steps", "dry relaxation: step limit", &dry_max_steps_, 100));
-  PetscCall(opts.Int("-contact_tangent_interval", "FE steps between checks of the implicit contact tangent (refreshed when it outgrows the spring)",
+  PetscCall(opts.Int("-contact_tangent_interval",
+                     "FE steps between checks of the implicit contact tangent (refreshed when it outgrows the spring)",
                      &tangent_interval_, 1));
   PetscCall(opts.Real("-contact_tangent_scale",
                       "the implicit contact spring over the lumped contact tangent (>= 2 for body pairs, whose "
@@ -109,8 +110,8 @@ PetscErrorCode CompressionScene::ReadOptions(RunContext &ctx) {
                       &tangent_scale_, 1, 100));
   PetscCall(opts.Real("-newmark_gamma", "Newmark gamma (beta = (gamma + 1/2)^2/4)", &gamma_, 0.5, 1.0));
   PetscCall(opts.Real("-rayleigh_stiffness", "stiffness-proportional damping b (steps)", &stiffness_damping_, 0));
-  PetscCall(opts.Real("-felt_diameter_m", "a physical felt's fibre diameter (m), for figures in SI (0: none)",
-                      &felt_d_, 0));
+  PetscCall(
+      opts.Real("-felt_diameter_m", "a physical felt's fibre diameter (m), for figures in SI (0: none)", &felt_d_, 0));
   PetscCall(opts.Real("-felt_modulus_pa", "its fibres' Young's modulus (Pa)", &felt_E_, 0));
   PetscCall(opts.Real("-felt_viscosity_pa_s", "its fluid's dynamic viscosity (Pa s)", &felt_mu_, 0));
   PetscCall(lbm::ReadFluidOptions(opts, &fluid_));
@@ -141,9 +142,8 @@ PetscErrorCode CompressionScene::ChooseStiffness(RunContext &ctx) {
   const auto arr = arrangement_ == 0 ? geom::Arrangement::Inline : geom::Arrangement::Staggered;
   PetscCall(scenes::ColumnGeometryFor(ctx.comm, arr, porosity_, d_, layers_, 0.0, &geom_));
   const double r = geom_.d / geom_.s;
-  const double estimate = arr == geom::Arrangement::Staggered
-                              ? 3 * M_PI * std::pow(r, 5) / (1 + (7 + 6 * nu_) * r * r)
-                              : 0.5 * r;
+  const double estimate =
+      arr == geom::Arrangement::Staggered ? 3 * M_PI * std::pow(r, 5) / (1 + (7 + 6 * nu_) * r * r) : 0.5 * r;
   E_ = compressibility_ * (fluid_.rho0 / 3.0) / estimate;
   sigma0_ = load_ * E_;
   mu_ = fluid_.rho0 * fluid_.Viscosity();
@@ -164,7 +164,7 @@ PetscErrorCode CompressionScene::ContactSetupFor(bool wet, contact::ContactSetup
   setup->planes = {contact::Plane{{0, 0, 1}, 0.0, {0, 0, 0}}};  // the bottom wall
   setup->period = {geom_.s, geom_.s, 0};
   setup->probe_spacing = 0.5;  // half a lattice spacing
-  setup->depth = 0.5;  // lattice spacings of interpenetration still found
+  setup->depth = 0.5;          // lattice spacings of interpenetration still found
   PetscFunctionReturn(0);
 }
 
@@ -311,9 +311,11 @@ PetscErrorCode CompressionScene::PermeabilityRun(RunContext &ctx) {
   setup.output_dir = ctx.output_dir;
   setup.name = "permeability";
   setup.progress_interval = ctx.progress_interval;
-  PetscCall(lbm::RunCellFlow(ctx.comm, ctx.timers, *cell, setup, [&] { return ctx.CheckOptionsUsed(); }, &res));
+  PetscCall(lbm::RunCellFlow(
+      ctx.comm, ctx.timers, *cell, setup, [&] { return ctx.CheckOptionsUsed(); }, &res));
   k_ = mu_ * res.velocity / setup.gradient;
-  PetscCall(PetscPrintf(ctx.comm, "compression: permeability K/d^2 = %.4g (through the layers, %" PetscInt_FMT " steps)\n",
+  PetscCall(PetscPrintf(ctx.comm,
+                        "compression: permeability K/d^2 = %.4g (through the layers, %" PetscInt_FMT " steps)\n",
                         k_ / (geom_.d * geom_.d), res.steady.steps));
   PetscFunctionReturn(0);
 }
@@ -331,13 +333,15 @@ PetscErrorCode CompressionScene::CheckContactTimeStep(RunContext &ctx, contact::
   const double dt_crit = contact::CriticalTimeStep(*law, m_a, traction, contact.MaxCurvatureSum());
   ctx.summary.Derived("contact_critical_dt", dt_crit);
   ctx.summary.Derived("contact_mass_per_area", m_a);
-  PetscCall(PetscPrintf(ctx.comm, "compression: explicit contact stable time step %.3g (FE step %g, mass per area %.3g)%s\n",
+  PetscCall(PetscPrintf(ctx.comm,
+                        "compression: explicit contact stable time step %.3g (FE step %g, mass per area %.3g)%s\n",
                         dt_crit, dt, m_a, implicit_ ? "; the repulsion is implicit" : ""));
-  PetscCheck(implicit_ || dt < dt_crit, ctx.comm, PETSC_ERR_ARG_OUTOFRANGE,
-             "the explicit contact repulsion is too stiff for the time step: stable for dt < %.3g (2 sqrt(m_a/k), m_a = "
-             "%.3g, k = (A + p)/sigma = %.3g) but the FE step is %g; raise -contact_sigma, lower -contact_amplitude or "
-             "use -contact_implicit",
-             dt_crit, m_a, (law->amplitude + traction) / law->sigma, dt);
+  PetscCheck(
+      implicit_ || dt < dt_crit, ctx.comm, PETSC_ERR_ARG_OUTOFRANGE,
+      "the explicit contact repulsion is too stiff for the time step: stable for dt < %.3g (2 sqrt(m_a/k), m_a = "
+      "%.3g, k = (A + p)/sigma = %.3g) but the FE step is %g; raise -contact_sigma, lower -contact_amplitude or "
+      "use -contact_implicit",
+      dt_crit, m_a, (law->amplitude + traction) / law->sigma, dt);
   (void)ctx;
   PetscFunctionReturn(0);
 }
@@ -356,8 +360,9 @@ PetscErrorCode CompressionScene::WetRun(RunContext &ctx, fem::ElasticSolid &soli
   ctx.summary.Derived("consolidation_time_estimate_lu", tc);
   ctx.summary.Derived("steps", (long long)steps_);
   PetscCheck(steps_ <= max_steps_, ctx.comm, PETSC_ERR_ARG_OUTOFRANGE,
-             "the saturated run needs %" PetscInt_FMT " steps (%.3g consolidation times of %.4g steps) > -max_steps %"
-             PetscInt_FMT "; shorten -run_time, raise -compressibility or -max_steps",
+             "the saturated run needs %" PetscInt_FMT
+             " steps (%.3g consolidation times of %.4g steps) > -max_steps %" PetscInt_FMT
+             "; shorten -run_time, raise -compressibility or -max_steps",
              steps_, run_time_, tc, max_steps_);
   const double ramp_steps = history_ == 1 ? ramp_time_ * tc : 0.0;
   ctx.summary.Derived("ramp_time", ramp_steps);
@@ -412,8 +417,8 @@ PetscErrorCode CompressionScene::WetRun(RunContext &ctx, fem::ElasticSolid &soli
   PetscCall(ctx.CheckOptionsUsed());
   // 4. Consolidation: every step LB -> forces + contact -> Newmark -> move; a CSV row now and then.
   TimeSeries csv;
-  std::vector<std::string> cols = {"step", "time", "top_displacement", "bottom_pressure", "top_flux", "min_gap",
-                                   "max_solid_speed"};
+  std::vector<std::string> cols = {"step",     "time",    "top_displacement", "bottom_pressure",
+                                   "top_flux", "min_gap", "max_solid_speed"};
   for (PetscInt k = 0; k < geom_.layers; ++k) cols.push_back("layer_" + std::to_string(k));
   PetscCall(csv.Open(ctx.comm, ctx.Path("column.csv"), cols));
   const PetscInt kflux = std::min<PetscInt>(nz - 2, (PetscInt)std::ceil(H) + 1);
@@ -458,8 +463,8 @@ PetscErrorCode CompressionScene::WetRun(RunContext &ctx, fem::ElasticSolid &soli
                         ms[2], ms[3]));
   {
     ScopedTimer t(ctx.timers, Module::IO);
-    PetscCall(fem::WriteSolidFields(solid, integrator->Displacement(), ctx.output_dir, "column", steps_,
-                                    (double)steps_));
+    PetscCall(
+        fem::WriteSolidFields(solid, integrator->Displacement(), ctx.output_dir, "column", steps_, (double)steps_));
   }
   PetscCall(VecDestroy(&load));
   PetscCall(VecDestroy(&full_load));

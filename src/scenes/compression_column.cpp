@@ -110,7 +110,8 @@ PetscErrorCode ColumnFluid(const lbm::LatticeFluid &fluid, PetscInt k_flux, doub
       }
   }
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, local, 5, MPI_DOUBLE, MPI_SUM, fluid.Comm()));
-  const double rho_bottom = local[1] > 0 ? local[0] / local[1] : 1.0, rho_top = local[3] > 0 ? local[2] / local[3] : 1.0;
+  const double rho_bottom = local[1] > 0 ? local[0] / local[1] : 1.0,
+               rho_top = local[3] > 0 ? local[2] / local[3] : 1.0;
   *bottom_pressure = (rho_bottom - rho_top) / 3.0;
   *flux = local[4] / static_cast<double>(n[0] * n[1]);
   PetscFunctionReturn(0);

@@ -28,10 +28,10 @@ inline constexpr PetscInt kLateralTag = 1001, kEndATag = 2001, kEndBTag = 3001, 
 struct ColumnGeometry {
   geom::Arrangement arrangement = geom::Arrangement::Staggered;
   PetscInt layers = 4;
-  double d = 8;          // fibre diameter (lu)
-  double s = 0;          // in-layer spacing = lateral period (whole nodes)
-  double gap = 0;        // onset gap between layers and to the wall
-  double porosity = 0;   // 1 - pi d / (4 s) with the rounded s
+  double d = 8;         // fibre diameter (lu)
+  double s = 0;         // in-layer spacing = lateral period (whole nodes)
+  double gap = 0;       // onset gap between layers and to the wall
+  double porosity = 0;  // 1 - pi d / (4 s) with the rounded s
   double Height() const { return layers * (d + gap); }
 };
 

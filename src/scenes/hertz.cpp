@@ -10,12 +10,13 @@
 // approach of the two planes against Hertz's delta for the pair. The plate or plane position is
 // found by a secant iteration so that the contact force is the one given. The contact patch is
 // resolved by refining the mesh near it (-contact_refinement) and probing each triangle finer.
+#include "contact/hertz.h"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 
 #include "contact/contact_statics.h"
-#include "contact/hertz.h"
 #include "contact/law.h"
 #include "contact/solid_contact.h"
 #include "fem/elasticity.h"
@@ -42,13 +43,13 @@ class HertzScene : public Scene {
     PetscCall(opts.Real("-poisson_ratio", "Poisson ratio", &material_.nu, -1, 0.5, true, true));
     PetscCall(opts.Real("-force", "contact force (N)", &force_, 0, PETSC_MAX_REAL, true));
     PetscCall(opts.RealArray("-forces", "a list of contact forces (N), instead of -force", &forces_));
-    PetscCall(opts.Real("-elements_across", "tetrahedra across the diameter away from the contact", &elements_across_, 2,
-                        200));
+    PetscCall(opts.Real("-elements_across", "tetrahedra across the diameter away from the contact", &elements_across_,
+                        2, 200));
     PetscCall(opts.Real("-contact_refinement", "element size away from the contact over the size at the contact",
                         &refinement_, 1, 1000));
     PetscCall(opts.Real("-probes_per_edge", "contact probes along each triangle edge at the contact", &probes_, 1, 20));
     PetscCall(opts.String("-mesh", "gmsh mesh (empty: generated with lbfe.meshes)", &mesh_));
-    PetscCall(opts.Bool("-contact_statics_monitor", "print every iteration of the static contact solve", &monitor_));
+    PetscCall(contact::ReadStaticsOptions(opts, &statics_));
     if (forces_.empty()) forces_ = {force_};
     for (PetscReal f : forces_)
       PetscCheck(f > 0, ctx.comm, PETSC_ERR_ARG_OUTOFRANGE, "-forces: every force must be positive, got %g", (double)f);
@@ -116,9 +117,7 @@ class HertzScene : public Scene {
     setup.body_contact = geometry_ == 1;
     if (geometry_ == 0) setup.planes = {PlateAt(R + law_.sc)};
     PetscCall(contact.Setup(surface, setup, [](PetscInt tag) { return tag >= 1001 && tag < 2000; }));
-    contact::StaticsParameters sp;
-    sp.monitor = monitor_;
-    PetscCall(statics.Setup(solid, surface, contact, sp));
+    PetscCall(statics.Setup(solid, surface, contact, statics_));
     PetscCall(ctx.CheckOptionsUsed());
     // 3. Each force: the plate (or plane) displacement w that carries it.
     Vec u, F;
@@ -150,11 +149,12 @@ class HertzScene : public Scene {
                       {"active_probes", (long long)contact.Totals().active},
                       {"iterations", (long long)rep.iterations},
                       {"residual", rep.residual}});
-      PetscCall(PetscPrintf(ctx.comm,
-                            "hertz: F = %.4g N  approach = %.5g m  Hertz %.5g m  (%+.2f%%)  min gap %.3g m, %" PetscInt_FMT
-                            " probes in contact, %" PetscInt_FMT " iterations\n",
-                            achieved, approach, reference, 100 * (approach - reference) / reference,
-                            contact.Totals().min_gap, contact.Totals().active, rep.iterations));
+      PetscCall(
+          PetscPrintf(ctx.comm,
+                      "hertz: F = %.4g N  approach = %.5g m  Hertz %.5g m  (%+.2f%%)  min gap %.3g m, %" PetscInt_FMT
+                      " probes in contact, %" PetscInt_FMT " iterations\n",
+                      achieved, approach, reference, 100 * (approach - reference) / reference, contact.Totals().min_gap,
+                      contact.Totals().active, rep.iterations));
       ctx.summary.Figure("approach", approach);
       ctx.summary.Reference("approach", reference);
       PetscCall(ctx.WriteSummary());
@@ -201,16 +201,25 @@ class HertzScene : public Scene {
       o << v;
       return o.str();
     };
-    std::vector<std::string> args = {"sphere", "--diameter", str(diameter_), "--elements-across", str(elements_across_),
-                                     "--refine-size", str(h_contact_), "--refine-radius", str(2 * pair_.Radius(fmax)),
-                                     "--cut", "x", "--cut", "y"};
+    std::vector<std::string> args = {"sphere",
+                                     "--diameter",
+                                     str(diameter_),
+                                     "--elements-across",
+                                     str(elements_across_),
+                                     "--refine-size",
+                                     str(h_contact_),
+                                     "--refine-radius",
+                                     str(2 * pair_.Radius(fmax)),
+                                     "--cut",
+                                     "x",
+                                     "--cut",
+                                     "y"};
     if (geometry_ == 0) {
       args.insert(args.end(), {"--centres", "0", "0", "0", "--cut", "z", "--refine-at", "0", "0", str(R)});
     } else {
       // Lower sphere: its upper half; upper sphere: its lower half; touching at the origin.
-      args.insert(args.end(),
-                  {"--centres", "0", "0", str(-R), "0", "0", str(R), "--cut", "z", "--cut-toward", "0", "0", "0",
-                   "--refine-at", "0", "0", "0"});
+      args.insert(args.end(), {"--centres", "0", "0", str(-R), "0", "0", str(R), "--cut", "z", "--cut-toward", "0", "0",
+                               "0", "--refine-at", "0", "0", "0"});
     }
     return args;
   }
@@ -292,7 +301,7 @@ class HertzScene : public Scene {
   PetscReal diameter_ = 0.01, force_ = 0.03, elements_across_ = 8, refinement_ = 12, probes_ = 3;
   std::vector<PetscReal> forces_;
   std::string mesh_;
-  PetscBool monitor_ = PETSC_FALSE;
+  contact::StaticsParameters statics_;
   fem::Material material_{1e6, 0.3, 1000.0};
   contact::HertzPair pair_;
   contact::ContactLaw law_;

@@ -20,7 +20,9 @@ using namespace lbfe;
 const std::string kMesh = std::string(LBFE_SOURCE_DIR) + "/meshes/stack_staggered_n4.msh";
 
 using Key = std::array<long long, 3>;
-Key KeyOf(const PetscScalar *x) { return {std::llround(x[0] * 1e6), std::llround(x[1] * 1e6), std::llround(x[2] * 1e6)}; }
+Key KeyOf(const PetscScalar *x) {
+  return {std::llround(x[0] * 1e6), std::llround(x[1] * 1e6), std::llround(x[2] * 1e6)};
+}
 
 // Contact forces of the squeezed, moving stack, by reference position (every rank gets all).
 void ContactForces(MPI_Comm comm, std::map<Key, std::array<double, 3>> *out, double *total) {
