@@ -228,6 +228,40 @@ void SurfaceContact::Candidates(const Vec3 &lo, const Vec3 &hi, std::vector<Pets
   std::sort(out->begin(), out->end());  // a fixed order: results do not depend on the grid
 }
 
+// The candidates hold while no vertex has moved more than half the slack since they were found
+// (two surfaces then have closed by at most the slack).
+bool SurfaceContact::LayoutStale(const ContactGeometry &g) const {
+  if (layout_x_.size() != g.x.size() || cached_.size() != g.tri.size()) return true;
+  const double limit = 0.25 * Slack() * Slack();
+  for (size_t i = 0; i < g.x.size(); ++i) {
+    const Vec3 d = Sub(g.x[i], layout_x_[i]);
+    if (Dot(d, d) > limit) return true;
+  }
+  return false;
+}
+
+// Targets placed and binned, and each probing triangle's candidates: the targets of other bodies
+// whose bins meet its box grown by the reach, the depth and the slack.
+void SurfaceContact::Layout(const ContactGeometry &g) {
+  BuildGrid(g);
+  const double grow = std::max(setup_.law.Reach(), setup_.depth) + Slack();
+  cached_.assign(g.tri.size(), {});
+  for (size_t t = 0; t < g.tri.size(); ++t) {
+    if (!g.probe[t]) continue;
+    const auto &v = g.tri[t];
+    Vec3 lo, hi;
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min({g.x[v[0]][a], g.x[v[1]][a], g.x[v[2]][a]}) - grow;
+      hi[a] = std::max({g.x[v[0]][a], g.x[v[1]][a], g.x[v[2]][a]}) + grow;
+    }
+    Candidates(lo, hi, &scratch_);
+    for (PetscInt item : scratch_)
+      if (g.body[targets_[item].tri] != g.body[t]) cached_[t].push_back(item);
+  }
+  layout_x_ = g.x;
+  ++layouts_;
+}
+
 void SurfaceContact::ProbeTriangle(const ContactGeometry &g, PetscInt t, ContactResult *out, bool tangent) {
   const auto &v = g.tri[t];
   const Vec3 &x0 = g.x[v[0]], &x1 = g.x[v[1]], &x2 = g.x[v[2]];
@@ -236,20 +270,28 @@ void SurfaceContact::ProbeTriangle(const ContactGeometry &g, PetscInt t, Contact
   if (twice_area <= 0) return;
   const Vec3 n{nn[0] / twice_area, nn[1] / twice_area, nn[2] / twice_area};
   const double reach = setup_.law.Reach(), depth = setup_.depth;
+  // The box the probes' rays sweep, [-depth, reach] along n from the triangle.
   Vec3 lo, hi;
   for (int a = 0; a < 3; ++a) {
-    lo[a] = std::min({x0[a], x1[a], x2[a]}) - std::max(reach, depth);
-    hi[a] = std::max({x0[a], x1[a], x2[a]}) + std::max(reach, depth);
+    const double l = std::min({x0[a], x1[a], x2[a]}), h = std::max({x0[a], x1[a], x2[a]});
+    lo[a] = l + std::min(-depth * n[a], reach * n[a]);
+    hi[a] = h + std::max(-depth * n[a], reach * n[a]);
   }
-  Candidates(lo, hi, &scratch_);
-  // Facing triangles of other bodies only.
-  size_t kept = 0;
-  for (PetscInt item : scratch_) {
+  // Facing triangles of other bodies whose box meets it, among the layout's candidates.
+  scratch_.clear();
+  for (PetscInt item : cached_[t]) {
     const PetscInt b = targets_[item].tri;
-    if (g.body[b] == g.body[t] || Dot(normal_[b], n) >= 0) continue;
-    scratch_[kept++] = item;
+    if (Dot(normal_[b], n) >= 0) continue;
+    const auto &u = g.tri[b];
+    const Vec3 &sh = targets_[item].shift;
+    bool meets = true;
+    for (int a = 0; a < 3 && meets; ++a) {
+      const double l = std::min({g.x[u[0]][a], g.x[u[1]][a], g.x[u[2]][a]}) + sh[a],
+                   h = std::max({g.x[u[0]][a], g.x[u[1]][a], g.x[u[2]][a]}) + sh[a];
+      meets = l <= hi[a] && h >= lo[a];
+    }
+    if (meets) scratch_.push_back(item);
   }
-  scratch_.resize(kept);
   if (scratch_.empty()) return;
   const double edge = std::max({Norm(Sub(x1, x0)), Norm(Sub(x2, x1)), Norm(Sub(x0, x2))});
   const PetscInt ns = Subdivisions(edge);
@@ -375,7 +417,7 @@ PetscErrorCode SurfaceContact::Evaluate(const ContactGeometry &g, ContactResult 
       const auto &v = g.tri[t];
       normal_[t] = Cross(Sub(g.x[v[1]], g.x[v[0]]), Sub(g.x[v[2]], g.x[v[0]]));
     }
-    BuildGrid(g);
+    if (LayoutStale(g)) Layout(g);
   }
   for (size_t t = 0; t < nt; ++t) {
     if (!g.probe[t]) continue;

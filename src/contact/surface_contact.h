@@ -20,6 +20,7 @@
 
 #include <petscsys.h>
 
+#include <algorithm>
 #include <array>
 #include <vector>
 
@@ -80,6 +81,8 @@ class SurfaceContact {
   void SetLaw(const ContactLaw &law) { setup_.law = law; }
   // Probes per triangle edge (n) for a triangle whose longest edge is `edge`.
   PetscInt Subdivisions(double edge) const;
+  // Candidate layouts built since Setup (a measure of the reuse).
+  PetscInt Layouts() const { return layouts_; }
 
  private:
   struct Cell {
@@ -90,6 +93,11 @@ class SurfaceContact {
     Vec3 shift;
   };
   void BuildGrid(const ContactGeometry &g);
+  bool LayoutStale(const ContactGeometry &g) const;
+  void Layout(const ContactGeometry &g);
+  // How far the candidate boxes reach beyond the law's reach: the layout is reused while every
+  // vertex has moved less than half of it.
+  double Slack() const { return std::max(setup_.law.Reach(), setup_.depth); }
   void Candidates(const Vec3 &lo, const Vec3 &hi, std::vector<PetscInt> *out);
   void ProbeTriangle(const ContactGeometry &g, PetscInt t, ContactResult *out, bool tangent);
   void ProbePlanes(const ContactGeometry &g, PetscInt t, ContactResult *out, bool tangent);
@@ -105,6 +113,9 @@ class SurfaceContact {
   PetscInt stamp_value_ = 0;
   std::vector<PetscInt> scratch_;
   std::vector<Vec3> normal_;  // per triangle of the geometry: (x1 - x0) x (x2 - x0)
+  std::vector<std::vector<PetscInt>> cached_;  // per triangle: candidate targets of the layout
+  std::vector<Vec3> layout_x_;                 // vertex positions at the layout
+  PetscInt layouts_ = 0;
 };
 
 }  // namespace lbfe::contact

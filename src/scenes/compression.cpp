@@ -418,7 +418,7 @@ PetscErrorCode CompressionScene::WetRun(RunContext &ctx, fem::ElasticSolid &soli
   // 4. Consolidation: every step LB -> forces + contact -> Newmark -> move; a CSV row now and then.
   TimeSeries csv;
   std::vector<std::string> cols = {"step",     "time",    "top_displacement", "bottom_pressure",
-                                   "top_flux", "min_gap", "max_solid_speed"};
+                                   "top_flux", "min_gap", "max_solid_speed", "flipped_nodes"};
   for (PetscInt k = 0; k < geom_.layers; ++k) cols.push_back("layer_" + std::to_string(k));
   PetscCall(csv.Open(ctx.comm, ctx.Path("column.csv"), cols));
   const PetscInt kflux = std::min<PetscInt>(nz - 2, (PetscInt)std::ceil(H) + 1);
@@ -435,7 +435,12 @@ PetscErrorCode CompressionScene::WetRun(RunContext &ctx, fem::ElasticSolid &soli
                "compression: non-finite top displacement or pressure at step %" PetscInt_FMT, step);
     PetscReal vmax;
     PetscCall(VecNorm(integrator->Velocity(), NORM_INFINITY, &vmax));
-    std::vector<double> row = {(double)step, (double)step, uz.back(), p, q, contact.Totals().min_gap, vmax};
+    // Nodes covered or uncovered by the last surface move (all ranks).
+    const auto &cnt = coupled.Coupling().Counters();
+    PetscInt flipped = cnt.covered + cnt.uncovered;
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &flipped, 1, MPIU_INT, MPI_SUM, ctx.comm));
+    std::vector<double> row = {(double)step, (double)step, uz.back(), p, q, contact.Totals().min_gap, vmax,
+                               (double)flipped};
     row.insert(row.end(), uz.begin(), uz.end());
     PetscCall(csv.Append(row));
     PetscFunctionReturn(0);
