@@ -54,8 +54,8 @@ class CompressionScene : public Scene {
   // Options.
   PetscInt arrangement_ = 1, layers_ = 4, fluid_mode_ = 0, history_ = 1, max_steps_ = 200000;
   PetscReal porosity_ = 0.7, d_ = 8, load_ = 2e-4, compressibility_ = 0.1, density_ratio_ = 50.0, nu_ = 0.3;
-  PetscReal run_time_ = 0.45, ramp_time_ = 0.1, margin_ = 1.0, permeability_ = 0, static_modulus_ = 0;
-  PetscReal gamma_ = 0.6, stiffness_damping_ = 1.0, dry_damping_ = 0.005, tangent_scale_ = 4.0;
+  PetscReal run_time_ = 0.8, ramp_time_ = 0.1, margin_ = 1.0, permeability_ = 0, static_modulus_ = 0;
+  PetscReal gamma_ = 0.5, stiffness_damping_ = 1.0, dry_damping_ = 0.005, tangent_scale_ = 4.0;
   PetscInt dry_max_steps_ = 20000, tangent_interval_ = 1;
   PetscBool implicit_ = PETSC_TRUE;
   PetscReal felt_d_ = 0, felt_E_ = 0, felt_mu_ = 0;
@@ -418,7 +418,7 @@ PetscErrorCode CompressionScene::WetRun(RunContext &ctx, fem::ElasticSolid &soli
   // 4. Consolidation: every step LB -> forces + contact -> Newmark -> move; a CSV row now and then.
   TimeSeries csv;
   std::vector<std::string> cols = {"step",     "time",    "top_displacement", "bottom_pressure",
-                                   "top_flux", "min_gap", "max_solid_speed", "flipped_nodes"};
+                                   "top_flux", "min_gap", "max_solid_speed",  "flipped_nodes"};
   for (PetscInt k = 0; k < geom_.layers; ++k) cols.push_back("layer_" + std::to_string(k));
   PetscCall(csv.Open(ctx.comm, ctx.Path("column.csv"), cols));
   const PetscInt kflux = std::min<PetscInt>(nz - 2, (PetscInt)std::ceil(H) + 1);
@@ -439,8 +439,8 @@ PetscErrorCode CompressionScene::WetRun(RunContext &ctx, fem::ElasticSolid &soli
     const auto &cnt = coupled.Coupling().Counters();
     PetscInt flipped = cnt.covered + cnt.uncovered;
     PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &flipped, 1, MPIU_INT, MPI_SUM, ctx.comm));
-    std::vector<double> row = {(double)step, (double)step, uz.back(), p, q, contact.Totals().min_gap, vmax,
-                               (double)flipped};
+    std::vector<double> row = {(double)step, (double)step,   uz.back(), p, q, contact.Totals().min_gap,
+                               vmax,         (double)flipped};
     row.insert(row.end(), uz.begin(), uz.end());
     PetscCall(csv.Append(row));
     PetscFunctionReturn(0);

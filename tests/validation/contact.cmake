@@ -18,9 +18,8 @@ lbfe_add_validation(contact_hertz_large_load TIMEOUT 60
                     ARGS -scene hertz -force 5
                     CHECKS fail:small-strain)
 
-# The compression column (scene compression, docs/compression.md). The saturated run is not yet
-# validated (a growing instability near the crossings, docs/compression.md); these check the dry
-# stack, the refusals, and that the saturated path runs and writes its analysis.
+# The compression column (scene compression, docs/compression.md): the dry stack, the refusals, and
+# the saturated run against its own dry modulus and the no-fit prediction.
 # Dry: staggered n = 0.7, 4 layers, d = 8 lu, sigma0/E_f = 2e-4: E_static/E_f = 0.0104 (static
 # strain 1.92 %), between the contact-limited 0.0059 (sigma = 0.1 lu) and the beam estimate 0.033.
 lbfe_add_validation(compression_dry TIMEOUT 240
@@ -36,9 +35,10 @@ lbfe_add_validation(compression_explicit_contact_too_stiff TIMEOUT 120
                     ARGS -scene compression -static_modulus 0.0104 -permeability 0.053 -contact_implicit false
                          -density_ratio 1
                     CHECKS fail:too stiff)
-# Saturated (the demo's run): measured E_b/E_f = 0.0119 (fit) against E_static/E_f = 0.0104 (+14 %),
-# fit rms 6.8 %, prediction rms 7.9 %, at T = 0.45 (the run ends before the instability). The
-# issue's targets (5 %, 2 %, 5 %) are not met; these tolerances guard what the method does now.
+# Saturated (the demo's run, to 0.8 H^2/c_v): measured E_b/E_f = 0.01041 (fit, K from the
+# permeability run) against E_static/E_f = 0.01041 (the dry run: -0.03 %), prediction rms 4.6 % (no
+# fitting: K and E_static), fit rms 4.6 % (the issue's 2 % is not met: the simulated column starts
+# later than the theory, the heavy solid's inertia; docs/compression.md).
 lbfe_add_validation(compression_saturated TIMEOUT 400
                     ARGS -scene compression
-                    CHECKS eb_over_ef~rel:0.2 fit_rms_error<0.1 prediction_rms_error<0.1)
+                    CHECKS eb_over_ef~rel:0.05 prediction_rms_error<0.05 fit_rms_error<0.06)
