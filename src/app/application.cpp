@@ -109,8 +109,16 @@ PetscErrorCode RunApplication(MPI_Comm comm, int *exit_status) {
   // 3. Run, keeping a summary on disk from the start; a failure is recorded, not lost.
   PetscMPIInt rank;
   PetscCallMPI(MPI_Comm_rank(comm, &rank));
-  if (rank == 0) PetscCall(MakeDirectories(ctx.output_dir));
-  PetscCallMPI(MPI_Barrier(comm));
+  // Rank 0 makes the directory; every rank learns whether it serves, so a bad -output ends the run
+  // on all of them (a rank-0-only error used to leave the others waiting in the barrier).
+  {
+    std::string problem = rank == 0 ? OutputDirectoryProblem(ctx.output_dir) : std::string();
+    int len = (int)problem.size();
+    PetscCallMPI(MPI_Bcast(&len, 1, MPI_INT, 0, comm));
+    problem.resize(len);
+    PetscCallMPI(MPI_Bcast(problem.data(), len, MPI_CHAR, 0, comm));
+    PetscCheck(problem.empty(), comm, PETSC_ERR_FILE_OPEN, "%s", problem.c_str());
+  }
   PetscCall(UserOptions(&ctx.summary.Root()["user_options"]));
   PetscCall(PetscPrintf(comm, "lbfe: scene %s, %d rank(s), output %s\n", scene_name.c_str(),
                         (int)ctx.summary.Root()["mpi_ranks"].get<int>(), ctx.output_dir.c_str()));

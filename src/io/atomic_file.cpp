@@ -20,6 +20,20 @@ PetscErrorCode MakeDirectories(const std::string &dir) {
   PetscFunctionReturn(0);
 }
 
+std::string OutputDirectoryProblem(const std::string &dir) {
+  if (dir.empty()) return "";
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return "Cannot create output directory '" + dir + "': " + ec.message() + ". Choose another -output";
+  const std::string probe = dir + "/.lbfe_write_test" + std::to_string(getpid());
+  const int fd = open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
+  if (fd < 0)
+    return "Output directory '" + dir + "' is not writable: " + std::strerror(errno) + ". Choose another -output";
+  close(fd);
+  unlink(probe.c_str());
+  return "";
+}
+
 AtomicPath::AtomicPath(std::string path) : path_(std::move(path)) {
   tmp_ = path_ + ".tmp" + std::to_string(getpid());
 }

@@ -13,6 +13,9 @@ PetscErrorCode WriteFileAtomic(const std::string &path, const std::string &conte
 
 // Creates `dir` and its parents (rank-local).
 PetscErrorCode MakeDirectories(const std::string &dir);
+// What is wrong with `dir` as an output directory (created if missing, then a file created in it
+// and removed), or "" when it serves. Local; the caller agrees it over the ranks.
+std::string OutputDirectoryProblem(const std::string &dir);
 
 // A temporary name beside `path` for a writer that cannot go through WriteFileAtomic (HDF5);
 // Commit() renames it onto `path`.

@@ -87,3 +87,11 @@ def test_default_output_directory_is_runs_out_scene(run_lbfe, tmp_path):
     p = run_lbfe(*QUICK)
     assert p.returncode == 0, p.stdout
     assert (tmp_path / "runs" / "out" / "poiseuille" / "summary.json").exists()
+
+
+def test_output_naming_a_file_fails_on_two_ranks_without_hanging(run_lbfe, tmp_path):
+    # Rank 0 finds the problem; before, rank 1 waited for it in a barrier forever.
+    (tmp_path / "f").write_text("not a directory")
+    p = run_lbfe(*QUICK, "-output", "f", np=2, timeout=60)
+    assert p.returncode != 0
+    assert "Cannot create output directory 'f'" in p.stdout
