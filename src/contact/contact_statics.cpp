@@ -26,7 +26,7 @@ ContactStatics::~ContactStatics() {
   (void)KSPDestroy(&ksp_);
   (void)MatDestroy(&A_);
   (void)MatDestroy(&Ac_);
-  for (Vec *v : {&fc_, &rhs_, &lift_, &work_, &next_, &G_, &f_, &Gprev_, &fprev_}) (void)VecDestroy(v);
+  for (Vec *v : {&fc_, &rhs_, &lift_, &work_, &G_, &f_, &Gprev_, &fprev_}) (void)VecDestroy(v);
   ClearHistory();
 }
 
@@ -37,7 +37,7 @@ PetscErrorCode ContactStatics::Setup(fem::ElasticSolid &solid, fem::SolidSurface
   surface_ = &surface;
   contact_ = &contact;
   p_ = p;
-  for (Vec *v : {&fc_, &rhs_, &lift_, &work_, &next_}) PetscCall(solid.CreateVector(v));
+  for (Vec *v : {&fc_, &rhs_, &lift_, &work_}) PetscCall(solid.CreateVector(v));
   PetscFunctionReturn(0);
 }
 
@@ -76,7 +76,6 @@ PetscErrorCode ContactStatics::Factor(Vec u) {
   }
   PetscCall(MatSetOption(Ac_, MAT_SPD, PETSC_TRUE));
   PetscCall(KSPSetOperators(ksp_, Ac_, Ac_));
-  ++factorizations_;
   PetscFunctionReturn(0);
 }
 

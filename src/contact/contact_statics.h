@@ -61,8 +61,7 @@ class ContactStatics {
   StaticsParameters p_;
   Mat A_ = nullptr, Ac_ = nullptr;  // K + D, and the same constrained
   KSP ksp_ = nullptr;
-  Vec fc_ = nullptr, rhs_ = nullptr, lift_ = nullptr, work_ = nullptr, next_ = nullptr;
-  PetscInt factorizations_ = 0;
+  Vec fc_ = nullptr, rhs_ = nullptr, lift_ = nullptr, work_ = nullptr;
   Vec G_ = nullptr, f_ = nullptr, Gprev_ = nullptr, fprev_ = nullptr;
   std::vector<Vec> dG_, df_;
   bool have_previous_ = false;

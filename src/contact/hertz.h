@@ -1,4 +1,4 @@
-// Hertz's elastic contact of two smooth bodies (Johnson, Contact Mechanics, 1985, §4.2; REFERENCES
+// Hertz's elastic contact of two smooth bodies (Johnson, Contact Mechanics, 1985, §4.2; see
 // in docs/references.md): point contact of curvature radii R1, R2 with 1/R = 1/R1 + 1/R2 and
 // 1/E* = (1 - nu1^2)/E1 + (1 - nu2^2)/E2 (a rigid flat: R2 = inf, E2 = inf).
 #pragma once

@@ -70,6 +70,23 @@ const std::vector<Vec3> &ProbeWeights(PetscInt n) {
   return cache.emplace(n, std::move(w)).first->second;
 }
 
+// A probe at barycentric weights w of triangle v: position, velocity and mean curvature there.
+struct ProbePoint {
+  Vec3 x{0, 0, 0}, v{0, 0, 0};
+  double curvature = 0;
+};
+ProbePoint Interpolate(const ContactGeometry &g, const std::array<PetscInt, 3> &v, const Vec3 &w) {
+  ProbePoint p;
+  for (int k = 0; k < 3; ++k)
+    for (int a = 0; a < 3; ++a) {
+      p.x[a] += w[k] * g.x[v[k]][a];
+      p.v[a] += w[k] * g.v[v[k]][a];
+    }
+  if (!g.curvature.empty())
+    for (int k = 0; k < 3; ++k) p.curvature += w[k] * g.curvature[v[k]];
+  return p;
+}
+
 }  // namespace
 
 std::vector<double> MeanCurvature(const ContactGeometry &g) {
@@ -126,6 +143,13 @@ PetscErrorCode SurfaceContact::Setup(MPI_Comm comm, const ContactSetup &setup) {
 
 PetscInt SurfaceContact::Subdivisions(double edge) const {
   return std::max<PetscInt>(1, static_cast<PetscInt>(std::ceil(edge / setup_.probe_spacing - 1e-9)));
+}
+
+PetscInt SurfaceContact::ProbeSubdivisions(const Vec3 &x0, const Vec3 &x1, const Vec3 &x2, double twice_area,
+                                           double *area) const {
+  const PetscInt ns = Subdivisions(std::max({Norm(Sub(x1, x0)), Norm(Sub(x2, x1)), Norm(Sub(x0, x2))}));
+  *area = 0.5 * twice_area / static_cast<double>(ns * ns);
+  return ns;
 }
 
 void SurfaceContact::BuildGrid(const ContactGeometry &g) {
@@ -293,19 +317,12 @@ void SurfaceContact::ProbeTriangle(const ContactGeometry &g, PetscInt t, Contact
     if (meets) scratch_.push_back(item);
   }
   if (scratch_.empty()) return;
-  const double edge = std::max({Norm(Sub(x1, x0)), Norm(Sub(x2, x1)), Norm(Sub(x0, x2))});
-  const PetscInt ns = Subdivisions(edge);
-  const double area = 0.5 * twice_area / static_cast<double>(ns * ns);
+  double area;
+  const PetscInt ns = ProbeSubdivisions(x0, x1, x2, twice_area, &area);
   for (const Vec3 &w : ProbeWeights(ns)) {
-    Vec3 p{0, 0, 0}, vel{0, 0, 0};
-    double curv = 0;
-    for (int k = 0; k < 3; ++k)
-      for (int a = 0; a < 3; ++a) {
-        p[a] += w[k] * g.x[v[k]][a];
-        vel[a] += w[k] * g.v[v[k]][a];
-      }
-    if (!g.curvature.empty())
-      for (int k = 0; k < 3; ++k) curv += w[k] * g.curvature[v[k]];
+    const ProbePoint pp = Interpolate(g, v, w);
+    const Vec3 &p = pp.x, &vel = pp.v;
+    const double curv = pp.curvature;
     ++out->probes;
     double best = PETSC_MAX_REAL;
     PetscInt hit = -1;
@@ -363,24 +380,15 @@ void SurfaceContact::ProbePlanes(const ContactGeometry &g, PetscInt t, ContactRe
     if (Dot(nn, pl.normal) >= 0) continue;  // faces away from the plane
     const double lowest = std::min({Dot(pl.normal, x0), Dot(pl.normal, x1), Dot(pl.normal, x2)}) - pl.offset;
     if (lowest > reach) continue;
-    const double edge = std::max({Norm(Sub(x1, x0)), Norm(Sub(x2, x1)), Norm(Sub(x0, x2))});
-    const PetscInt ns = Subdivisions(edge);
-    const double area = 0.5 * twice_area / static_cast<double>(ns * ns);
+    double area;
+    const PetscInt ns = ProbeSubdivisions(x0, x1, x2, twice_area, &area);
     for (const Vec3 &w : ProbeWeights(ns)) {
-      Vec3 p{0, 0, 0}, vel{0, 0, 0};
-      double curv = 0;
-      for (int k = 0; k < 3; ++k) {
-        for (int a = 0; a < 3; ++a) {
-          p[a] += w[k] * g.x[v[k]][a];
-          vel[a] += w[k] * g.v[v[k]][a];
-        }
-        if (!g.curvature.empty()) curv += w[k] * g.curvature[v[k]];
-      }
+      const ProbePoint pp = Interpolate(g, v, w);
       ++out->probes;
-      const double s = Dot(pl.normal, p) - pl.offset;
+      const double s = Dot(pl.normal, pp.x) - pl.offset;
       if (s > reach) continue;
-      const double approach = -Dot(Sub(vel, pl.velocity), pl.normal);
-      const double traction = setup_.law.Traction(s, approach, std::max(curv, 0.0));
+      const double approach = -Dot(Sub(pp.v, pl.velocity), pl.normal);
+      const double traction = setup_.law.Traction(s, approach, std::max(pp.curvature, 0.0));
       out->min_gap = std::min(out->min_gap, s);
       out->max_traction = std::max(out->max_traction, traction);
       ++out->active;

@@ -81,6 +81,8 @@ class SurfaceContact {
   void SetLaw(const ContactLaw &law) { setup_.law = law; }
   // Probes per triangle edge (n) for a triangle whose longest edge is `edge`.
   PetscInt Subdivisions(double edge) const;
+  // The same for triangle (x0, x1, x2) of twice the given area, and the area each probe stands for.
+  PetscInt ProbeSubdivisions(const Vec3 &x0, const Vec3 &x1, const Vec3 &x2, double twice_area, double *area) const;
   // Candidate layouts built since Setup (a measure of the reuse).
   PetscInt Layouts() const { return layouts_; }
 
@@ -112,7 +114,7 @@ class SurfaceContact {
   std::vector<PetscInt> stamp_;
   PetscInt stamp_value_ = 0;
   std::vector<PetscInt> scratch_;
-  std::vector<Vec3> normal_;  // per triangle of the geometry: (x1 - x0) x (x2 - x0)
+  std::vector<Vec3> normal_;                   // per triangle of the geometry: (x1 - x0) x (x2 - x0)
   std::vector<std::vector<PetscInt>> cached_;  // per triangle: candidate targets of the layout
   std::vector<Vec3> layout_x_;                 // vertex positions at the layout
   PetscInt layouts_ = 0;

@@ -38,6 +38,14 @@ PetscErrorCode TimeIntegrator::ReactionForce(Vec) {
   SETERRQ(solid_.Comm(), PETSC_ERR_SUP, "this time integrator does not compute reaction forces");
 }
 
+PetscErrorCode TimeIntegrator::KeepConstrained(Vec R) const {
+  PetscFunctionBeginUser;
+  PetscCall(VecCopy(R, work_));
+  PetscCall(VecZeroEntries(R));
+  PetscCall(solid_.SetConstrained(R, work_));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode TimeIntegrator::SetImplicitStiffness(Mat) {
   PetscFunctionBeginUser;
   SETERRQ(solid_.Comm(), PETSC_ERR_SUP, "this time integrator takes no implicit stiffness (use Newmark, beta > 0)");
@@ -263,9 +271,7 @@ class NewmarkIntegrator : public TimeIntegrator {
     PetscCall(MatMultAdd(solid_.Stiffness(), u_, R, R));
     PetscCall(AddDampingForce(v_, 1.0, R));
     if (load_) PetscCall(VecAXPY(R, -1.0, load_));
-    PetscCall(VecCopy(R, work_));
-    PetscCall(VecZeroEntries(R));
-    PetscCall(solid_.SetConstrained(R, work_));
+    PetscCall(KeepConstrained(R));
     PetscFunctionReturn(0);
   }
 
@@ -435,9 +441,7 @@ class CentralDifferenceIntegrator : public TimeIntegrator {
     }
     PetscCall(MatMultAdd(solid_.Stiffness(), u_, R, R));
     if (load_) PetscCall(VecAXPY(R, -1.0, load_));
-    PetscCall(VecCopy(R, work_));
-    PetscCall(VecZeroEntries(R));
-    PetscCall(solid_.SetConstrained(R, work_));
+    PetscCall(KeepConstrained(R));
     PetscFunctionReturn(0);
   }
 
@@ -496,7 +500,7 @@ PetscErrorCode CreateIntegrator(ElasticSolid &solid, const NewmarkParameters &p,
   PetscCheck(p.gamma >= 0.5, comm, PETSC_ERR_ARG_OUTOFRANGE,
              "Newmark gamma = %g < 1/2 amplifies every mode (unstable); use gamma >= 0.5", (double)p.gamma);
   if (p.beta > 0) {
-    // Unconditional stability needs 2β ≥ γ ≥ ½ (REFERENCES.md §2); below it the highest mesh modes grow.
+    // Unconditional stability needs 2β ≥ γ ≥ ½ (docs/references.md, Solid); below it the highest mesh modes grow.
     PetscCheck(2 * p.beta >= p.gamma, comm, PETSC_ERR_ARG_OUTOFRANGE,
                "Newmark beta = %g < gamma/2 = %g is only conditionally stable; use beta >= (gamma + 1/2)^2/4 = %g",
                (double)p.beta, (double)(p.gamma / 2), (double)((p.gamma + 0.5) * (p.gamma + 0.5) / 4));

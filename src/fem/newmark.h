@@ -1,4 +1,4 @@
-// Time integration of M ü + C u̇ + K u = F behind a small interface (REFERENCES.md §2):
+// Time integration of M ü + C u̇ + K u = F behind a small interface (docs/references.md, Solid):
 //   Newmark (β > 0): implicit, K_eff = K + M/(βΔt²) + γC/(βΔt) assembled once, its KSP set up once
 //     and reused every step (prefix -fem_: CG + GAMG by default, or a cached Cholesky factorisation
 //     with -fem_ksp_type preonly -fem_pc_type cholesky -fem_pc_factor_mat_solver_type mumps);
@@ -75,6 +75,8 @@ class TimeIntegrator {
   TimeIntegrator(ElasticSolid &solid, const NewmarkParameters &p, Vec load);
   PetscErrorCode CurrentForce(Vec F) const;  // load + external force
   PetscErrorCode ClearExternalForce() const;
+  // R := R at the constrained dofs, 0 elsewhere (uses work_).
+  PetscErrorCode KeepConstrained(Vec R) const;
   // target_ := the constrained displacement at t_{n+1} (prescribed, or u_n held).
   PetscErrorCode PrescribedTarget();
   // At Initialize: u(0) := g(0) at the constrained dofs with a function; v(0) zeroed there without

@@ -342,7 +342,6 @@ PetscErrorCode CompressionScene::CheckContactTimeStep(RunContext &ctx, contact::
       "%.3g, k = (A + p)/sigma = %.3g) but the FE step is %g; raise -contact_sigma, lower -contact_amplitude or "
       "use -contact_implicit",
       dt_crit, m_a, (law->amplitude + traction) / law->sigma, dt);
-  (void)ctx;
   PetscFunctionReturn(0);
 }
 
