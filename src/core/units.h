@@ -3,7 +3,7 @@
 // A lattice run is defined by three scales: the lattice spacing dx [m], the time step dt [s] and
 // the reference density rho [kg/m^3]. Every derived quantity follows from these by dimensional
 // analysis (velocity dx/dt, kinematic viscosity dx^2/dt, force rho dx^4/dt^2, stress rho dx^2/dt^2).
-// For BGK/TRT the lattice viscosity is nu_lu = (tau - 1/2)/3 (REFERENCES.md §1), so choosing dx,
+// For BGK/TRT the lattice viscosity is nu_lu = (tau - 1/2)/3 (docs/references.md, Lattice Boltzmann), so choosing dx,
 // the fluid's nu and tau fixes dt = nu_lu dx^2 / nu.
 #pragma once
 

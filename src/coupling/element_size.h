@@ -1,5 +1,5 @@
 // l_fea = FE element size / lattice spacing. Khan & Aidun found l_fea = 2 necessary and sufficient
-// with linear interpolation of velocity and force (REFERENCES §3): a coarser surface leaves lattice
+// with linear interpolation of velocity and force (docs/references.md, Coupling): a coarser surface leaves lattice
 // nodes between its nodes unresolved, a finer one wastes FE work.
 #pragma once
 

@@ -60,7 +60,7 @@ PetscErrorCode CoupledSolid::Setup(lbm::LatticeFluid &fluid, const std::array<bo
   ScopedTimer t(timers, Module::Coupling);
   SourceSurface mine;
   PetscCall(SourceFromSolid(surface, place, &mine));
-  // l_fea on the surface as it is meshed (REFERENCES §3).
+  // l_fea on the surface as it is meshed (docs/references.md, Coupling).
   TriangleSurface own;
   own.x = mine.x;
   own.v = mine.v;

@@ -1,6 +1,6 @@
 // The FE solid as a coupled surface: fem::SolidSurface (SI, the tet mesh's boundary triangles at
 // X + u) as a SourceSurface in lattice units, and lattice vertex forces back as newtons, and the
-// staggered LB–FE time step (REFERENCES §3; MacMeccan et al. 2009):
+// staggered LB–FE time step (docs/references.md, Coupling; MacMeccan et al. 2009):
 //   k LB steps with bounce-back at u_b(t_n) -> averaged link + cover/uncover forces -> Newmark step
 //   -> move the surface, re-flag nodes, new links with u_b(t_{n+1}).
 #pragma once

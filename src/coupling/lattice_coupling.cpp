@@ -232,7 +232,7 @@ PetscErrorCode LatticeCoupling::Move(const SourceSurface &mine) {
   }
   t0 = MPI_Wtime();
   // 3. Covered nodes give their momentum to the solid; uncovered ones start at f^eq(rho_bar, u_s) and
-  // take rho_bar u_s from it (REFERENCES §1).
+  // take rho_bar u_s from it (docs/references.md, Lattice Boltzmann).
   vertex_force_.assign(local_.x.size(), Vec3{0, 0, 0});
   std::vector<Vec3> impulse;
   for (const FlippedNode &f : lattice_.Covered()) {

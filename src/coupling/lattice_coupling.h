@@ -1,7 +1,7 @@
-// The lattice side of the LB–FE coupling (REFERENCES §1, §3): a moving triangulated surface, held
-// by whichever ranks hold it (SourceSurface, lattice units), drives the fluid's moving-wall links;
-// the link forces and the momentum of covered and uncovered nodes go back to those ranks as vertex
-// forces. One coupled step (staggered, MacMeccan et al. 2009):
+// The lattice side of the LB–FE coupling (docs/references.md: Lattice Boltzmann, Coupling): a moving triangulated
+// surface, held by whichever ranks hold it (SourceSurface, lattice units), drives the fluid's moving-wall links; the
+// link forces and the momentum of covered and uncovered nodes go back to those ranks as vertex forces. One coupled step
+// (staggered, MacMeccan et al. 2009):
 //   1. fluid steps with bounce-back at u_b(t_n)       (LatticeFluid::Step, then CollectLinkForces)
 //   2. vertex forces to their source ranks             (ReturnForces; the caller hands them to the solid)
 //   3. the solid steps; its new surface comes back     (the caller)

@@ -5,7 +5,7 @@
 // halo, and from the triangles near it finds
 //   - which nodes are inside a body (solid, with the body's id) and which are fluid;
 //   - every D3Q19 link from an owned fluid node into a solid node: the crossing fraction q, the
-//     triangle crossed and the barycentric weights of the crossing point (REFERENCES §3);
+//     triangle crossed and the barycentric weights of the crossing point (docs/references.md, Coupling);
 //   - when the surface has moved, the owned nodes it covered (fluid -> solid) and uncovered.
 //
 // Robustness: every crossing is decided by one watertight predicate (2-D edge functions in the plane

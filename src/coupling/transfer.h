@@ -1,5 +1,5 @@
 // Velocity to the lattice and force to the solid, with the weights of the cut links
-// (REFERENCES §3, MacMeccan et al. 2009): u_b = sum_j xi_j v_j at the crossing point, and a link
+// (docs/references.md, Coupling, MacMeccan et al. 2009): u_b = sum_j xi_j v_j at the crossing point, and a link
 // force F_b is spread as F_j += xi_j F_b. Because sum_j xi_j = 1 and sum_j xi_j x_j is the crossing
 // point, the spread forces have the same total force and the same torque as the link forces
 // applied at their crossing points.

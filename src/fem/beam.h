@@ -1,4 +1,4 @@
-// Beam theory references for a circular fibre of length L and diameter d (REFERENCES.md §7):
+// Beam theory references for a circular fibre of length L and diameter d (docs/references.md, Micro-structures):
 // the cantilever tip deflection (Timoshenko: bending + shear) and the first bending frequency.
 #pragma once
 

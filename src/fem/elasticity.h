@@ -1,4 +1,4 @@
-// Linear elasticity on P1 tetrahedra over a distributed DMPlex (REFERENCES.md §2).
+// Linear elasticity on P1 tetrahedra over a distributed DMPlex (docs/references.md, Solid).
 //
 // Dofs: 3 per vertex (x, y, z displacement, m), no constraint dofs in the section, so the global
 // vector of every rank holds 3 entries per owned vertex and vertex block ids are stable.

@@ -3,7 +3,7 @@
 // add nodal forces from outside (the fluid's link forces, contact forces).
 //
 // Units: SI throughout — positions and displacements in m, velocities in m/s, forces in N.
-// The current position of a surface vertex is X + u (REFERENCES.md §3).
+// The current position of a surface vertex is X + u (docs/references.md, Coupling).
 //
 // Numbering: a vertex's global id g is its block index in the solid's global displacement vector
 // (dofs 3g, 3g+1, 3g+2 are its x, y, z components). Ids are fixed for the life of the mesh and are

@@ -1,4 +1,4 @@
-// Model micro-structures (REFERENCES.md §6, §7), in lattice units. python/lbfe/geometry.py mirrors
+// Model micro-structures (docs/references.md, Micro-structures), in lattice units. python/lbfe/geometry.py mirrors
 // every position here exactly (tests/unit/test_geometry_python.cpp fails if they diverge).
 //
 // Orthogonal fibre stacks: layers of parallel cylinders of diameter d, in-layer spacing s >= d.

@@ -1,4 +1,4 @@
-// The D3Q19 velocity set (REFERENCES.md §1): a rest velocity, 6 of type (±1,0,0), 12 of type
+// The D3Q19 velocity set (docs/references.md, Lattice Boltzmann): a rest velocity, 6 of type (±1,0,0), 12 of type
 // (±1,±1,0); weights 1/3, 1/18, 1/36; c_s² = 1/3. Directions come in opposite pairs (2q-1, 2q),
 // so Opposite(i) is a bit flip away and the antisymmetric (TRT) part pairs i with i+1.
 #pragma once

@@ -4,7 +4,8 @@
 // solid surface (when it changes; SetMovingLinkWallSpeeds() updates only c_b·u_b, all that the
 // bounce-back takes of the wall velocity) and, after LatticeFluid::Step(), reads
 // LatticeFluid::MovingLinkMomenta(): one scalar s_b per link, in the same order, F_b = s_b c_b.
-// Each link bounces back with the wall velocity (Ladd 1994; Aidun, Lu & Ding 1998; REFERENCES.md §1):
+// Each link bounces back with the wall velocity (Ladd 1994; Aidun, Lu & Ding 1998; docs/references.md, Lattice
+// Boltzmann):
 //   f_{b̄}(x, t+1) = f_b*(x, t) − 2 w_b ρ₀ (c_b·u_b)/c_s²,
 //   F_b          = [2 f_b*(x, t) − 2 w_b ρ₀ (c_b·u_b)/c_s²] c_b      (force on the solid),
 // with f_b* the post-collision population at the fluid node x leaving towards the solid.

@@ -1,4 +1,4 @@
-// Published Stokes-flow drag of periodic arrays (REFERENCES.md §7), interpolated between the
+// Published Stokes-flow drag of periodic arrays (docs/references.md, Micro-structures), interpolated between the
 // tabulated solid fractions, with the dilute series below the first table entry.
 #pragma once
 

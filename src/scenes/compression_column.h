@@ -46,7 +46,7 @@ PetscErrorCode BuildColumnSolid(MPI_Comm comm, const ColumnGeometry &g, const fe
                                 const std::string &mesh, fem::Partitioner partitioner, fem::ElasticSolid *solid);
 
 // The applied stress sigma0 over the cell (force sigma0 s^2 down) on the top layer's fibre, spread
-// like its weight (a uniform traction on the top layer, REFERENCES §5's loaded drained surface).
+// like its weight (a uniform traction on the top layer, docs/references.md, Consolidation's loaded drained surface).
 PetscErrorCode AddColumnLoad(const fem::ElasticSolid &solid, const ColumnGeometry &g, double sigma0, Vec F);
 
 // Mean z displacement of each layer's fibre (collective); [layers - 1] is the loaded top.

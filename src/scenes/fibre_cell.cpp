@@ -1,4 +1,4 @@
-// Periodic unit cell of an orthogonal fibre stack (REFERENCES.md §6): layers of parallel cylinders
+// Periodic unit cell of an orthogonal fibre stack (docs/references.md, Micro-structures): layers of parallel cylinders
 // of diameter d and in-layer spacing s, successive layers at 90° and touching, inline or staggered
 // (src/geometry/microstructure.h). Steady Stokes flow through the layers (z) or in their plane (x),
 // driven by a body force or a periodic pressure jump. Figures: porosity_exact (1 − πd/(4s)),

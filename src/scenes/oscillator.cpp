@@ -1,5 +1,5 @@
 // Scene `oscillator`: free vibration of the clamped fibre, released from its static deflection under
-// a tip load, for the time-integrator checks (REFERENCES.md §2).
+// a tip load, for the time-integrator checks (docs/references.md, Solid).
 //   lbfe -scene oscillator -elements_across 6 -periods 100                 Newmark β = ¼, γ = ½
 //   lbfe -scene oscillator -newmark_gamma 0.6                              numerically damped
 //   lbfe -scene oscillator -newmark_beta 0 -cfl 0.9                        explicit central difference

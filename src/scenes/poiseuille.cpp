@@ -1,6 +1,6 @@
 // Plane Poiseuille flow: a channel walled in y (half-way bounce-back walls at y = 0 and n),
 // periodic in x and z, driven by a body force along x. Figure: the relative L2 error of the
-// velocity profile against u(y) = F y (n − y) / (2 μ) (REFERENCES.md §7).
+// velocity profile against u(y) = F y (n − y) / (2 μ) (docs/references.md, Micro-structures).
 //   lbfe -scene poiseuille -n 16 -lbm_collision trt -lbm_tau 1
 //   lbfe -scene poiseuille -n 8 -refinements 3 -lbm_collision bgk -lbm_tau 1   (observed order over n = 8, 16, 32)
 #include <cmath>

@@ -68,7 +68,7 @@ class SettlingSphereScene : public Scene {
       spec.material = {E_, 0.3, ratio_ * fluid_.rho0};
       spec.newmark.dt = (double)coupling_.lb_steps_per_fe;
       // gamma > 1/2 damps the unresolved high-frequency modes of a stiff sphere, whose velocity noise
-      // would otherwise feed the explicit coupling (REFERENCES §2); beta = (gamma + 1/2)^2 / 4.
+      // would otherwise feed the explicit coupling (docs/references.md, Solid); beta = (gamma + 1/2)^2 / 4.
       spec.newmark.gamma = gamma_;
       spec.newmark.beta = 0.25 * (gamma_ + 0.5) * (gamma_ + 0.5);
       spec.body_force = {0, 0, -(ratio_ - 1.0) * fluid_.rho0 * g};

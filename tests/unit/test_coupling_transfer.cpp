@@ -154,7 +154,7 @@ TEST(CouplingTransfer, CompactLinkTransferMatchesTheCutLinks) {
 TEST(CouplingTransfer, CoverUncoverMomentumBalancesForATranslatingSphere) {
   // Fluid at rest density 1 moving with u_f; sphere translating at U over one spacing. Each covered
   // node gives its momentum u_f to the solid, each uncovered one takes rho u_s = U from it
-  // (REFERENCES §1): the vertex impulses must add up to exactly that, and the fluid's loss.
+  // (docs/references.md, Lattice Boltzmann): the vertex impulses must add up to exactly that, and the fluid's loss.
   const Vec3 uf{0.02, -0.01, 0.004}, U{0.1, 0.05, 0.0};
   TriangleSurface s;
   AppendIcosphere({12.1, 12.4, 11.8}, 5.2, 3, 0, &s);

@@ -1,6 +1,6 @@
 // Clamped circular cantilever, L/d = 10, tip load: the P1 tip deflection converges towards
 // Timoshenko's δ = PL³/(3EI) + PL/(κGA) over 4 → 8 → 12 elements across the diameter, from below
-// (linear tetrahedra lock in bending: REFERENCES.md §2).
+// (linear tetrahedra lock in bending: docs/references.md, Solid).
 // Swept meshes (python/lbfe/meshes.py --mesher swept: section triangles h = d/N, axial layers 0.4 h).
 // Measured errors 10.2 %, 3.13 %, 1.88 % (gmsh's Delaunay meshes: 13.4 %, 5.36 %, 2.94 %). An estimated
 // 0.4 % of the 12-across error is end effects, mainly the fully clamped face (3-D root stiffening,

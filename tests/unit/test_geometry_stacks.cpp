@@ -1,4 +1,5 @@
-// Orthogonal fibre stacks (REFERENCES.md §6): positions, periodic cells, exact and lattice porosity.
+// Orthogonal fibre stacks (docs/references.md, Micro-structures): positions, periodic cells, exact and lattice
+// porosity.
 #include <gtest/gtest.h>
 
 #include <chrono>
