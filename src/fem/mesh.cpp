@@ -84,22 +84,17 @@ static PetscErrorCode PresentTags(DM dm, const char *name, std::string *out) {
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode LoadMesh(MPI_Comm comm, const std::string &path, const std::vector<PhysicalGroup> &required,
-                        Partitioner partitioner, DM *dm, const MeshExtent *expect) {
+// Every cell a linear tetrahedron of a 3-D mesh.
+static PetscErrorCode CheckTetrahedra(MPI_Comm comm, const std::string &path, DM dm) {
   PetscInt dim, cstart, cend, bad = 0, nbad = 0;
   PetscFunctionBeginUser;
-  // 1. The file: present, an MSH version PETSc reads, complete.
-  PetscCall(CheckOnRankZero(comm, path));
-  // 2. Parse on rank 0, interpolated (faces exist, so Face Sets are filled).
-  PetscCall(DMPlexCreateGmshFromFile(comm, path.c_str(), PETSC_TRUE, dm));
-  PetscCall(PetscObjectSetName((PetscObject)*dm, "solid"));
-  PetscCall(DMGetDimension(*dm, &dim));
+  PetscCall(DMGetDimension(dm, &dim));
   PetscCheck(dim == 3, comm, PETSC_ERR_ARG_WRONG,
              "mesh file '%s' is %" PetscInt_FMT "-D; the solid needs a 3-D tetrahedral mesh", path.c_str(), dim);
-  PetscCall(DMPlexGetHeightStratum(*dm, 0, &cstart, &cend));
+  PetscCall(DMPlexGetHeightStratum(dm, 0, &cstart, &cend));
   for (PetscInt c = cstart; c < cend; ++c) {
     DMPolytopeType ct;
-    PetscCall(DMPlexGetCellType(*dm, c, &ct));
+    PetscCall(DMPlexGetCellType(dm, c, &ct));
     if (ct != DM_POLYTOPE_TETRAHEDRON) ++bad;
   }
   PetscCallMPI(MPI_Allreduce(&bad, &nbad, 1, MPIU_INT, MPI_SUM, comm));
@@ -107,30 +102,63 @@ PetscErrorCode LoadMesh(MPI_Comm comm, const std::string &path, const std::vecto
              "mesh file '%s' has %" PetscInt_FMT
              " cells that are not linear tetrahedra; mesh with 3-D simplices, order 1",
              path.c_str(), nbad);
-  // 3. The physical groups the caller needs (first: a mesh for another scene fails here, naming
-  // what it has, before its size is compared).
+  PetscFunctionReturn(0);
+}
+
+// The physical groups the caller needs, else the error names those missing and those present.
+static PetscErrorCode CheckGroups(MPI_Comm comm, const std::string &path, const std::vector<PhysicalGroup> &required,
+                                  DM dm) {
   std::string missing;
+  PetscFunctionBeginUser;
   for (const auto &g : required) {
     PetscInt n;
-    PetscCall(CountTagged(*dm, g.dim, g.tag, &n));
+    PetscCall(CountTagged(dm, g.dim, g.tag, &n));
     if (n == 0)
       missing += (missing.empty() ? "" : ", ") + g.name + " (" + std::to_string(g.dim) + "-D tag " +
                  std::to_string(g.tag) + ")";
   }
   if (!missing.empty()) {
     std::string cells, faces;
-    PetscCall(PresentTags(*dm, kCellSets, &cells));
-    PetscCall(PresentTags(*dm, kFaceSets, &faces));
+    PetscCall(PresentTags(dm, kCellSets, &cells));
+    PetscCall(PresentTags(dm, kFaceSets, &faces));
     SETERRQ(comm, PETSC_ERR_ARG_WRONG,
             "mesh file '%s' lacks the physical group(s) %s; it has 3-D tags {%s} and 2-D tags {%s}. "
             "Generate it with python -m lbfe.meshes",
             path.c_str(), missing.c_str(), cells.c_str(), faces.c_str());
   }
-  // 4. Shapes: no repeated node, no inverted or degenerate cell, the size the scene expects.
+  PetscFunctionReturn(0);
+}
+
+// Steps 3-6 of LoadMesh on the mesh as read.
+static PetscErrorCode CheckAndDistribute(MPI_Comm comm, const std::string &path,
+                                         const std::vector<PhysicalGroup> &required, Partitioner partitioner, DM *dm,
+                                         const MeshExtent *expect) {
+  PetscFunctionBeginUser;
+  // 3. Linear tetrahedra.
+  PetscCall(CheckTetrahedra(comm, path, *dm));
+  // 4. The physical groups the caller needs (first: a mesh for another scene fails here, naming
+  // what it has, before its size is compared).
+  PetscCall(CheckGroups(comm, path, required, *dm));
+  // 5. Shapes: no repeated node, no inverted or degenerate cell, the size the scene expects.
   PetscCall(CheckMeshGeometry(*dm, path, expect));
-  // 5. Partition and distribute.
+  // 6. Partition and distribute.
   PetscCall(DistributeMesh(dm, partitioner));
   PetscFunctionReturn(0);
+}
+
+PetscErrorCode LoadMesh(MPI_Comm comm, const std::string &path, const std::vector<PhysicalGroup> &required,
+                        Partitioner partitioner, DM *dm, const MeshExtent *expect) {
+  PetscFunctionBeginUser;
+  *dm = nullptr;
+  // 1. The file, whole, on rank 0: PETSc's reader would raise its errors there alone (a hang).
+  PetscCall(CheckOnRankZero(comm, path));
+  // 2. Parse on rank 0, interpolated (faces exist, so Face Sets are filled).
+  PetscCall(DMPlexCreateGmshFromFile(comm, path.c_str(), PETSC_TRUE, dm));
+  PetscCall(PetscObjectSetName((PetscObject)*dm, "solid"));
+  // Not PetscCall: a mesh that fails its checks is destroyed here (the caller gets no DM to free).
+  const PetscErrorCode ierr = CheckAndDistribute(comm, path, required, partitioner, dm, expect);
+  if (ierr) PetscCall(DMDestroy(dm));
+  PetscFunctionReturn(ierr);
 }
 
 // METIS k-way partition of the cell dual graph (cells adjacent through faces), handed to DMPlex by

@@ -31,7 +31,8 @@ enum class Partitioner { Metis, PTScotch };
 // Loads a gmsh MSH file (2.2 or 4.1, ASCII or binary) as an interpolated DMPlex on rank 0, checks it
 // (readable, complete, only linear tetrahedra, no repeated node, inverted or degenerate cell, the
 // extent `expect` describes when given, every group in `required` present), then partitions and
-// distributes it over `comm`. Errors, raised on every rank, name the file and what is wrong with it.
+// distributes it over `comm`. Errors, raised on every rank, name the file and what is wrong with it;
+// *dm is then null (nothing to destroy).
 PetscErrorCode LoadMesh(MPI_Comm comm, const std::string &path, const std::vector<PhysicalGroup> &required,
                         Partitioner partitioner, DM *dm, const MeshExtent *expect = nullptr);
 

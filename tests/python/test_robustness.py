@@ -4,6 +4,7 @@
 import json
 import os
 import shutil
+import struct
 import subprocess
 import sys
 import tempfile
@@ -373,3 +374,74 @@ def test_lattice_size_beyond_an_index_is_refused(run_lbfe, tmp_path, scene):
     s = summary(tmp_path / "out")
     assert s["status"] == "failed"
     assert "nodes along an axis: more than a lattice index holds (2147483647); lower -diameter_lu" in s["error"]
+
+
+_TO_BINARY = """import sys, gmsh
+gmsh.initialize()
+gmsh.option.setNumber("General.Terminal", 0)
+gmsh.open(sys.argv[1])
+gmsh.option.setNumber("Mesh.MshFileVersion", float(sys.argv[3]))
+gmsh.option.setNumber("Mesh.Binary", 1)
+gmsh.write(sys.argv[2])
+gmsh.finalize()
+"""
+
+
+def _binary_cube(path, version):
+    """cube.msh as gmsh writes it in binary MSH `version`; its bytes."""
+    subprocess.run([sys.executable, "-c", _TO_BINARY, CUBE, str(path), version], check=True)
+    return open(path, "rb").read()
+
+
+def _first_tet_node(data, version):
+    """The byte offset of the second node of the first tetrahedron in a binary MSH file, and its size."""
+    nodes = {1: 2, 2: 3, 4: 4, 15: 1}  # the element types gmsh writes for cube.msh
+    i = data.index(b"$Elements\n") + len(b"$Elements\n")
+    if version == "4.1":  # size_t header (blocks, elements, min, max); blocks (dim, entity, type, count)
+        i += 32
+        while True:
+            _, _, etype, n = struct.unpack_from("<3iQ", data, i)
+            i += 20
+            if etype == 4:
+                return i + 16, "<Q"
+            i += n * (1 + nodes[etype]) * 8
+    i = data.index(b"\n", i) + 1  # 2.2: the count line; blocks of int (type, count, tags)
+    while True:
+        etype, n, ntags = struct.unpack_from("<3i", data, i)
+        i += 12
+        if etype == 4:
+            return i + 4 * (2 + ntags), "<i"
+        i += n * (1 + ntags + nodes[etype]) * 4
+
+
+@pytest.mark.parametrize("version", ["4.1", "2.2"])
+def test_binary_mesh_is_checked_before_petsc_reads_it(run_lbfe, tmp_path, version):
+    # What the check passes, PETSc reads: the binary cube runs the patch test.
+    data = _binary_cube(tmp_path / "cube.msh", version)
+    p = run_lbfe("-scene", "patch", "-mesh", "cube.msh", "-output", "ok", np=2, timeout=60)
+    assert p.returncode == 0, p.stdout
+    assert summary(tmp_path / "ok")["figures"]["max_strain_error"] < 1e-9
+    # Was: PETSc's reader indexed its node map with the missing tag (a crash, summary.json "running").
+    at, fmt = _first_tet_node(data, version)
+    bad = bytearray(data)
+    struct.pack_into(fmt, bad, at, 999999)
+    (tmp_path / "badnode.msh").write_bytes(bytes(bad))
+    cases = {"badnode.msh": "names node 999999, which the $Nodes section does not define"}
+    (tmp_path / "cut.msh").write_bytes(data[: len(data) // 2])
+    (tmp_path / "noend.msh").write_bytes(data.replace(b"$EndElements\n", b""))
+    cases.update({"cut.msh": "is truncated", "noend.msh": "is truncated"})
+    for name, message in cases.items():
+        p = run_lbfe("-scene", "patch", "-mesh", name, "-output", name + ".out", np=2, timeout=60)
+        assert p.returncode != 0
+        assert message in p.stdout and f"{name}'" in p.stdout, p.stdout
+        s = summary(tmp_path / (name + ".out"))
+        assert s["status"] == "failed" and message in s["error"], name
+
+
+def test_ascii_mesh_without_its_end_of_elements_fails_on_two_ranks(run_lbfe, tmp_path):
+    (tmp_path / "noend.msh").write_text(open(CUBE).read().replace("$EndElements\n", ""))
+    p = run_lbfe("-scene", "patch", "-mesh", "noend.msh", "-output", "out", np=2, timeout=60)
+    assert p.returncode != 0
+    assert "mesh file 'noend.msh' is truncated" in p.stdout, p.stdout
+    assert summary(tmp_path / "out")["status"] == "failed"
+

@@ -1,11 +1,16 @@
 // FE mesh input: the committed gmsh meshes load with their physical groups; a missing file, a
-// truncated file, an unsupported MSH version, a missing physical group and a malformed node or
-// element line (which PETSc's reader raises on rank 0 alone, or crashes on) fail with a message
-// naming the file, the line and what is wrong.
+// truncated file, an unsupported MSH version, a missing physical group, a malformed node or
+// element line, and what else PETSc's reader raises on rank 0 alone or crashes on (a repeated node
+// tag, a block of an undefined entity, an element type it does not read, sections out of its
+// order), in ASCII and binary files, fail with a message naming the file, the place and what is
+// wrong.
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdint>
 #include <fstream>
+#include <functional>
+#include <iterator>
 #include <sstream>
 #include <string>
 
@@ -71,9 +76,13 @@ TEST(FemMesh, TruncatedFileIsReportedAsTruncated) {
   EXPECT_NE(msg.find("truncated"), std::string::npos) << msg;
 }
 
-TEST(FemMesh, FileCutInsideTheHeaderHasNoSections) {
-  const std::string path = WriteHead(kMeshes + "cube.msh", 300, "header_only.msh");
-  const std::string msg = LoadError(path, {});
+TEST(FemMesh, FileCutBeforeItsSectionsIsRefused) {
+  // 300 bytes end inside $Entities: a truncated file.
+  std::string msg = LoadError(WriteHead(kMeshes + "cube.msh", 300, "header_only.msh"), {});
+  EXPECT_NE(msg.find("truncated"), std::string::npos) << msg;
+  const std::string none = testing::TempDir() + "no_sections.msh";
+  std::ofstream(none) << "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n";
+  msg = LoadError(none, {});
   EXPECT_NE(msg.find("no $Nodes or no $Elements"), std::string::npos) << msg;
 }
 
@@ -166,6 +175,107 @@ TEST(FemMesh, Msh22IsCheckedLikewise) {
   EXPECT_EQ(counts.nodes, 4);
   EXPECT_EQ(counts.elements, 1);
   EXPECT_NE(lbfe::fem::CheckMshFile(bad, &counts).find("declares 2 elements, it holds 1"), std::string::npos);
+}
+
+// A one-tetrahedron binary MSH file, as gmsh writes one (version "2.2" or "4.1", 8-byte sizes), in
+// physical volume 1; its element names node `second` second (2 is right).
+std::string BinaryTet(const std::string &name, const std::string &version, std::int64_t second) {
+  const std::string path = testing::TempDir() + name;
+  std::ofstream o(path, std::ios::binary);
+  auto put = [&](auto v) { o.write(reinterpret_cast<const char *>(&v), sizeof v); };
+  const double x[4][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  const std::int64_t nodes[4] = {1, second, 3, 4};
+  o << "$MeshFormat\n" << version << " 1 8\n";
+  put(std::int32_t(1));
+  o << "\n$EndMeshFormat\n";
+  if (version == "2.2") {
+    o << "$Nodes\n4\n";
+    for (int k = 0; k < 4; ++k) {
+      put(std::int32_t(k + 1));
+      for (double c : x[k]) put(c);
+    }
+    o << "\n$EndNodes\n$Elements\n1\n";
+    for (std::int32_t v : {4, 1, 2, 1, 1, 1}) put(v);  // type, count, tags; id, physical, elementary
+    for (std::int64_t n : nodes) put(std::int32_t(n));
+  } else {
+    o << "$Entities\n";
+    for (std::uint64_t n : {0, 0, 0, 1}) put(n);
+    put(std::int32_t(1));
+    for (double b : {0, 0, 0, 1, 1, 1}) put(b);
+    put(std::uint64_t(1));  // one physical tag, 1
+    put(std::int32_t(1));
+    put(std::uint64_t(0));  // no bounding surfaces
+    o << "\n$EndEntities\n$Nodes\n";
+    for (std::uint64_t n : {1, 4, 1, 4}) put(n);
+    for (std::int32_t v : {3, 1, 0}) put(v);
+    put(std::uint64_t(4));
+    for (std::uint64_t t : {1, 2, 3, 4}) put(t);
+    for (const auto &p : x)
+      for (double c : p) put(c);
+    o << "\n$EndNodes\n$Elements\n";
+    for (std::uint64_t n : {1, 1, 1, 1}) put(n);
+    for (std::int32_t v : {3, 1, 4}) put(v);
+    put(std::uint64_t(1));
+    put(std::uint64_t(1));
+    for (std::int64_t n : nodes) put(std::uint64_t(n));
+  }
+  o << "\n$EndElements\n";
+  return path;
+}
+
+TEST(FemMesh, BinaryFilesAreCheckedWhole) {
+  for (const std::string version : {"2.2", "4.1"}) {
+    // What the check passes, PETSc reads.
+    const std::string ok = BinaryTet("tet_bin.msh", version, 2);
+    EXPECT_EQ(LoadError(ok, {{3, 1, "body"}}), "") << version;
+    lbfe::fem::MshCounts counts;
+    EXPECT_EQ(lbfe::fem::CheckMshFile(ok, &counts), "") << version;
+    EXPECT_EQ(counts.nodes, 4);
+    EXPECT_EQ(counts.elements, 1);
+    // A node tag the file lacks: PETSc indexes its node map with it.
+    std::string msg = LoadError(BinaryTet("tet_bin_bad.msh", version, 99), {});
+    EXPECT_NE(msg.find("(binary) at byte "), std::string::npos) << msg;
+    EXPECT_NE(msg.find("element 1 names node 99, which the $Nodes section does not define"), std::string::npos) << msg;
+    std::ifstream in(ok, std::ios::binary);
+    const std::string whole((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    for (size_t cut : {whole.size() / 2, whole.size() - 14}) {  // inside the nodes; $EndElements cut
+      msg = LoadError(WriteHead(ok, cut, "tet_bin_cut.msh"), {});
+      EXPECT_NE(msg.find("is truncated"), std::string::npos) << version << " at " << cut << ": " << msg;
+    }
+  }
+}
+
+TEST(FemMesh, WhatPetscsReaderChokesOnIsRefused) {
+  const std::vector<std::pair<std::string, std::function<void(std::vector<std::string> *)>>> cases = {
+      {"node tag 1 is defined twice in $Nodes",
+       [](std::vector<std::string> *l) {
+         const size_t i = std::find(l->begin(), l->end(), "0 2 0 1") - l->begin();
+         (*l)[i + 1] = "1";
+       }},
+      {"a block of entity 7 of dimension 3, which the $Entities section does not define",
+       [](std::vector<std::string> *l) { (*l)[FirstElementOfType(*l, 4) - 1].replace(0, 3, "3 7"); }},
+      {"gmsh element type 20 is not one lbfe reads",
+       [](std::vector<std::string> *l) { (*l)[FirstElementOfType(*l, 4) - 1].replace(4, 1, "20"); }},
+      {"parametric coordinates",
+       [](std::vector<std::string> *l) {
+         const size_t i = std::find(l->begin(), l->end(), "$Nodes") - l->begin();
+         (*l)[i + 2] = "0 1 1 1";
+       }},
+      {"expected $Entities here: PETSc reads",
+       [](std::vector<std::string> *l) {
+         const size_t i = std::find(l->begin(), l->end(), "$Entities") - l->begin();
+         l->insert(l->begin() + (long)i, {"$Other", "$EndOther"});
+       }},
+  };
+  for (const auto &[message, edit] : cases) {
+    const std::string msg = LoadError(EditCube("edited.msh", edit), {});
+    EXPECT_NE(msg.find(message), std::string::npos) << msg;
+  }
+  // No element in a physical group (2.2: physical tag 0).
+  const std::string untagged = testing::TempDir() + "untagged22.msh";
+  std::ofstream(untagged) << "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n4\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 "
+                             "1\n$EndNodes\n$Elements\n1\n1 4 2 0 0 1 2 3 4\n$EndElements\n";
+  EXPECT_NE(LoadError(untagged, {}).find("no element is in a physical group"), std::string::npos);
 }
 
 TEST(FemMesh, CommittedMeshesPassTheFileChecksQuickly) {
