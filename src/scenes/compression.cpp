@@ -140,6 +140,8 @@ class CompressionScene : public Scene {
   double contact_traction_ = 0;  // the load of one crossing over one element's area
   bool explicit_fe_ = false;     // the saturated run's FE integrator is the central difference
   bool damping_given_ = false;   // -rayleigh_stiffness given (else 0 explicit, 1 implicit)
+  // The implicit-contact options the user gave ("-name value"): the explicit FE step ignores them.
+  std::vector<std::string> implicit_only_given_;
   // Checkpointed: the summary's values the pre-runs gave; FE steps done and the CSV rows so far.
   nlohmann::json preruns_;
   PetscInt done_ = 0;
@@ -229,6 +231,14 @@ PetscErrorCode CompressionScene::ReadOptions(RunContext &ctx) {
                       "dashpot; the dry relaxation always uses u); false: "
                       "at u (the spring's excess over the tangent then damps the motion)",
                       &predictor_));
+  // Options of the implicit contact step: the explicit FE step ignores them (ChooseIntegrator says so).
+  const std::vector<std::pair<const char *, std::string>> implicit_only = {
+      {"-contact_implicit", implicit_ ? "true" : "false"},
+      {"-contact_predictor", predictor_ ? "true" : "false"},
+      {"-contact_tangent_interval", std::to_string(tangent_interval_)},
+      {"-contact_tangent_scale", ctx.summary.Options().value("contact_tangent_scale", nlohmann::json()).dump()}};
+  for (const auto &[name, value] : implicit_only)
+    if (opts.WasSet(name)) implicit_only_given_.push_back(std::string(name) + " " + value);
   PetscCall(opts.End());
   PetscFunctionReturn(0);
 }
@@ -569,6 +579,13 @@ PetscErrorCode CompressionScene::ChooseIntegrator(RunContext &ctx, fem::ElasticS
   ctx.summary.Derived("fe_integrator", explicit_fe_ ? "explicit" : "implicit");
   PetscCall(PetscPrintf(ctx.comm, "compression: FE integrator %s (FE step %g, explicit critical step %.3g)\n",
                         explicit_fe_ ? "explicit (central difference)" : "implicit (Newmark)", np->dt, dt_crit));
+  for (const std::string &given : explicit_fe_ ? implicit_only_given_ : std::vector<std::string>()) {
+    const bool dry = given.rfind("-contact_tangent", 0) == 0;  // the dry relaxation's contact is implicit
+    const std::string w = given + " given -> used: ignored with the explicit step" +
+                          (dry ? " (the dry relaxation's contact uses it)" : "") + ", use -fe_integrator implicit";
+    PetscCall(PetscPrintf(ctx.comm, "lbfe: warning: %s\n", w.c_str()));
+    ctx.summary.Root()["warnings"].push_back(w);
+  }
   PetscFunctionReturn(0);
 }
 

@@ -445,3 +445,22 @@ def test_ascii_mesh_without_its_end_of_elements_fails_on_two_ranks(run_lbfe, tmp
     assert "mesh file 'noend.msh' is truncated" in p.stdout, p.stdout
     assert summary(tmp_path / "out")["status"] == "failed"
 
+
+# The column of test_checkpoint_compression.py with its pre-runs' results given, 5 FE steps: the
+# saturated run starts at once, with the explicit FE step (-fe_integrator auto).
+QUICK_COLUMN = ["-scene", "compression", "-layers", "2", "-run_time", "0.01", "-preload", "0", "-permeability",
+                "0.053", "-static_modulus", "0.027"]
+
+
+def test_implicit_contact_options_with_the_explicit_step_are_reported(run_lbfe, tmp_path):
+    p = run_lbfe(*QUICK_COLUMN, "-contact_predictor", "false", "-contact_tangent_scale", "8", "-output", "out",
+                 timeout=120)
+    assert p.returncode == 0, p.stdout[-3000:]
+    s = summary(tmp_path / "out")
+    assert s["derived"]["fe_integrator"] == "explicit"
+    predictor = "-contact_predictor false given -> used: ignored with the explicit step, use -fe_integrator implicit"
+    scale = ("-contact_tangent_scale 8.0 given -> used: ignored with the explicit step (the dry relaxation's "
+             "contact uses it), use -fe_integrator implicit")
+    assert "lbfe: warning: " + predictor in p.stdout
+    assert predictor in s["warnings"] and scale in s["warnings"]
+    assert not [w for w in s["warnings"] if "-contact_implicit" in w or "-contact_tangent_interval" in w]
