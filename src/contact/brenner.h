@@ -29,25 +29,34 @@
 
 namespace lbfe::contact {
 
+// Brenner's series in bispherical coordinates, (4/3) sinh(alpha) sum_{n>=1} n (n+1) / ((2n-1)(2n+3))
+// [B_n - 1], with [B_n - 1] = bn_minus_one(m, e) for m = 2n + 1, e = exp(-m alpha); summed until a
+// term no longer moves the sum.
+template <class BnMinusOne>
+double BrennerSeries(double alpha, BnMinusOne bn_minus_one) {
+  double sum = 0;
+  for (long n = 1; n < 10000000; ++n) {
+    const double m = 2.0 * n + 1.0;
+    const double term =
+        (double)n * (n + 1.0) / ((2.0 * n - 1.0) * (2.0 * n + 3.0)) * bn_minus_one(m, std::exp(-m * alpha));
+    sum += term;
+    if (std::fabs(term) <= 1e-17 * std::fabs(sum)) break;
+  }
+  return 4.0 / 3.0 * std::sinh(alpha) * sum;
+}
+
 // Brenner's lambda(h/a) for a sphere approaching a plane wall; h_over_a > 0. Returns NaN otherwise.
 inline double BrennerSphereWall(double h_over_a) {
   if (!(h_over_a > 0) || !std::isfinite(h_over_a)) return std::nan("");
   const double alpha = std::acosh(1.0 + h_over_a);
-  const double sa = std::sinh(alpha), s2a = std::sinh(2.0 * alpha);
-  const double sa2 = sa * sa;
-  double sum = 0;
-  for (long n = 1; n < 10000000; ++n) {
-    const double m = 2.0 * n + 1.0;
-    const double e = std::exp(-m * alpha);
+  const double s2a = std::sinh(2.0 * alpha), sa2 = std::sinh(alpha) * std::sinh(alpha);
+  return BrennerSeries(alpha, [&](double m, double e) {
     // B_n - 1 = (N - D) / D with N - D = 2 (1 - e^{-x}) + m sinh 2a + m^2 sinh^2 a and
     // D e^{-x} = (1 - e^{-x})^2 - m^2 sinh^2(a) e^{-x}, x = m alpha.
     const double num = (2.0 * (1.0 - e) + m * s2a + m * m * sa2) * e;
     const double den = (1.0 - e) * (1.0 - e) - m * m * sa2 * e;
-    const double term = (double)n * (n + 1.0) / ((2.0 * n - 1.0) * (2.0 * n + 3.0)) * num / den;
-    sum += term;
-    if (std::fabs(term) <= 1e-17 * std::fabs(sum)) break;
-  }
-  return 4.0 / 3.0 * sa * sum;
+    return num / den;
+  });
 }
 
 // Two equal spheres approaching each other at relative speed U, gap h between them: F / (6 pi mu a U)
@@ -55,21 +64,14 @@ inline double BrennerSphereWall(double h_over_a) {
 inline double BrennerTwoSpheres(double h_over_a) {
   if (!(h_over_a > 0) || !std::isfinite(h_over_a)) return std::nan("");
   const double alpha = std::acosh(1.0 + 0.5 * h_over_a);
-  const double sa = std::sinh(alpha), s2a = std::sinh(2.0 * alpha);
-  const double sa2 = sa * sa;
-  double sum = 0;
-  for (long n = 1; n < 10000000; ++n) {
-    const double m = 2.0 * n + 1.0;
-    const double e = std::exp(-m * alpha);
-    // B_n - 1 = (N - D) / D, scaled by e = e^{-x}, x = m alpha: with 4 cosh^2(x/2) = e^x + 2 + e^{-x},
-    // (N - D) e = (2 (1 + e) + m^2 sinh^2 a + m sinh 2a) e and D e = 1 - e^2 - m sinh(2a) e.
-    const double num = (2.0 * (1.0 + e) + m * m * sa2 + m * s2a) * e;
-    const double den = -std::expm1(-2.0 * m * alpha) - m * s2a * e;
-    const double term = (double)n * (n + 1.0) / ((2.0 * n - 1.0) * (2.0 * n + 3.0)) * num / den;
-    sum += term;
-    if (std::fabs(term) <= 1e-17 * std::fabs(sum)) break;
-  }
-  return 0.5 * (4.0 / 3.0 * sa * sum);
+  const double s2a = std::sinh(2.0 * alpha), sa2 = std::sinh(alpha) * std::sinh(alpha);
+  return 0.5 * BrennerSeries(alpha, [&](double m, double e) {
+           // B_n - 1 = (N - D) / D, scaled by e = e^{-x}, x = m alpha: with 4 cosh^2(x/2) = e^x + 2 + e^{-x},
+           // (N - D) e = (2 (1 + e) + m^2 sinh^2 a + m sinh 2a) e and D e = 1 - e^2 - m sinh(2a) e.
+           const double num = (2.0 * (1.0 + e) + m * m * sa2 + m * s2a) * e;
+           const double den = -std::expm1(-2.0 * m * alpha) - m * s2a * e;
+           return num / den;
+         });
 }
 
 // Jeffrey & Onishi (1984) small-gap form of BrennerTwoSpheres: a/(4h) + (9/40) ln(a/h) + 0.6728.

@@ -24,6 +24,7 @@
 #include "lbm/lattice_state.h"
 #include "lbm/references.h"
 #include "lbm/steady.h"
+#include "scenes/loop_fields.h"
 #include "scenes/scene.h"
 #include "scenes/sphere_cell_options.h"
 
@@ -72,8 +73,7 @@ class FixedSphereScene : public Scene {
     fem::IntegratorCheckpoint solid_state(body->solid, *body->integrator);
     lbm::LatticeCheckpoint fluid_state(lf);
     coupling::CouplingCheckpoint coupling_state(coupled);
-    CheckpointState loop_state([this](CheckpointWriter &w) { return SaveLoop(w); },
-                               [this](CheckpointReader &r) { return LoadLoop(r); });
+    CheckpointState loop_state = LoopCheckpoint([this](auto &f) { return LoopFields(f); });
     const std::vector<Checkpointable *> parts = {&solid_state, &fluid_state, &coupling_state, &loop_state};
     ctx.checkpoint.Enable();
     PetscCall(CoupleFluid(ctx, *body, &lf, &coupled, {&solid_state}, {&coupling_state, &fluid_state, &loop_state}));
@@ -260,25 +260,14 @@ class FixedSphereScene : public Scene {
     double previous = 0, change = 1, U = 0;
     bool converged = false;
   };
-  PetscErrorCode SaveLoop(CheckpointWriter &w) const {
+  template <class Fields>
+  PetscErrorCode LoopFields(Fields &f) {
     PetscFunctionBeginUser;
-    PetscCall(w.Int("scene", "steps", loop_.steps));
-    PetscCall(w.Real("scene", "previous", loop_.previous));
-    PetscCall(w.Real("scene", "change", loop_.change));
-    PetscCall(w.Real("scene", "velocity", loop_.U));
-    PetscCall(w.Int("scene", "converged", loop_.converged));
-    PetscFunctionReturn(0);
-  }
-  PetscErrorCode LoadLoop(CheckpointReader &r) {
-    std::int64_t steps, converged;
-    PetscFunctionBeginUser;
-    PetscCall(r.Int("scene", "steps", &steps));
-    PetscCall(r.Real("scene", "previous", &loop_.previous));
-    PetscCall(r.Real("scene", "change", &loop_.change));
-    PetscCall(r.Real("scene", "velocity", &loop_.U));
-    PetscCall(r.Int("scene", "converged", &converged));
-    loop_.steps = (PetscInt)steps;
-    loop_.converged = converged != 0;
+    PetscCall(f.Int("steps", &loop_.steps));
+    PetscCall(f.Real("previous", &loop_.previous));
+    PetscCall(f.Real("change", &loop_.change));
+    PetscCall(f.Real("velocity", &loop_.U));
+    PetscCall(f.Bool("converged", &loop_.converged));
     PetscFunctionReturn(0);
   }
 

@@ -28,6 +28,7 @@
 #include "geometry/microstructure.h"
 #include "lbm/lattice_state.h"
 #include "lbm/references.h"
+#include "scenes/loop_fields.h"
 #include "scenes/physical_inputs.h"
 #include "scenes/scene.h"
 #include "scenes/sphere_cell_options.h"
@@ -109,8 +110,7 @@ class SettlingSphereScene : public Scene {
     fem::IntegratorCheckpoint solid_state(body->solid, *body->integrator);
     lbm::LatticeCheckpoint fluid_state(lf);
     coupling::CouplingCheckpoint coupling_state(coupled);
-    CheckpointState loop_state([this](CheckpointWriter &w) { return SaveLoop(w); },
-                               [this](CheckpointReader &r) { return LoadLoop(r); });
+    CheckpointState loop_state = LoopCheckpoint([this](auto &f) { return LoopFields(f); });
     const std::vector<Checkpointable *> parts = {&solid_state, &fluid_state, &coupling_state, &loop_state};
     {
       ScopedTimer t(ctx.timers, Module::Setup);
@@ -251,27 +251,14 @@ class SettlingSphereScene : public Scene {
     PetscFunctionReturn(0);
   }
 
-  PetscErrorCode SaveLoop(CheckpointWriter &w) const {
+  template <class Fields>
+  PetscErrorCode LoopFields(Fields &f) {
     PetscFunctionBeginUser;
-    PetscCall(w.Int("scene", "done", loop_.done));
-    PetscCall(w.Int("scene", "fluid_nodes", loop_.fluid_nodes));
-    PetscCall(w.Int("scene", "first", loop_.first));
-    PetscCall(w.Real("scene", "travel", loop_.travel));
-    PetscCall(w.Array("scene", "series", loop_.series));
-    PetscFunctionReturn(0);
-  }
-
-  PetscErrorCode LoadLoop(CheckpointReader &r) {
-    std::int64_t done, fluid_nodes, first;
-    PetscFunctionBeginUser;
-    PetscCall(r.Int("scene", "done", &done));
-    PetscCall(r.Int("scene", "fluid_nodes", &fluid_nodes));
-    PetscCall(r.Int("scene", "first", &first));
-    PetscCall(r.Real("scene", "travel", &loop_.travel));
-    PetscCall(r.Array("scene", "series", &loop_.series));
-    loop_.done = (PetscInt)done;
-    loop_.fluid_nodes = (PetscInt)fluid_nodes;
-    loop_.first = (PetscInt)first;
+    PetscCall(f.Int("done", &loop_.done));
+    PetscCall(f.Int("fluid_nodes", &loop_.fluid_nodes));
+    PetscCall(f.Int("first", &loop_.first));
+    PetscCall(f.Real("travel", &loop_.travel));
+    PetscCall(f.Array("series", &loop_.series));
     PetscFunctionReturn(0);
   }
 

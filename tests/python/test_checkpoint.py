@@ -6,15 +6,15 @@ at the default link tolerance, fibre-in-flow, fixed-sphere, moving-sphere), a 2-
 mismatched checkpoints. About 60 s on the shared 2-core VM (compression: test_checkpoint_compression.py).
 """
 
-import json
 import os
 import signal
 import subprocess
-import time
 
 import h5py
 import numpy as np
 import pytest
+
+from checkpoint_runs import INTERRUPTED, run_in, run_ok, start, summary, wait_for_progress
 
 # 13^3 lattice, one sphere: ~0.3 s per 400 steps. The tolerance is never met, so the step limit decides.
 SPHERE = ["-scene", "sphere-array", "-diameter_lu", "8", "-lbm_steady_window", "100", "-lbm_steady_tol", "1e-12"]
@@ -24,12 +24,6 @@ SETTLING = ["-scene", "settling-sphere", "-diameter_lu", "8", "-solid_fraction",
 # Crossings re-evaluated every step: a restart on another rank count, whose crossings start exact
 # at the restored surface, then continues what the uninterrupted run computes (docs/checkpoint.md).
 SETTLING_EXACT = [*SETTLING, "-coupling_link_tolerance", "0"]
-INTERRUPTED = 3  # lbfe's exit status after a stop signal and its checkpoint
-
-
-def _summary(out):
-    with open(os.path.join(out, "summary.json"), encoding="utf-8") as fh:
-        return json.load(fh)
 
 
 def _checkpoint(out):
@@ -43,35 +37,22 @@ def _fe_by_position(f, name):
     return {tuple(r): v for r, v in zip(ref, val)}
 
 
-def _run_ok(run_lbfe, *args, np=1):
-    p = run_lbfe(*args, np=np)
-    assert p.returncode == 0, p.stdout[-3000:]
-    return p
-
-
-def _run_base(lbfe_exe, cwd, args):
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    p = subprocess.run([lbfe_exe, *map(str, args)], cwd=cwd, env=env, stdout=subprocess.PIPE,
-                       stderr=subprocess.STDOUT, text=True, timeout=300)
-    assert p.returncode == 0, p.stdout[-3000:]
-
-
 @pytest.fixture(scope="module")
 def sphere_runs(tmp_path_factory, lbfe_exe):
     """sphere-array uninterrupted to step 400, and checkpointed at 151 (an odd step: the populations
     sit in the AA layout's other parity, some in the halo)."""
     base = tmp_path_factory.mktemp("sphere")
     full, half = str(base / "full"), str(base / "half")
-    _run_base(lbfe_exe, base, [*SPHERE, "-lbm_max_steps", 400, "-checkpoint_interval", 400, "-output", full])
-    _run_base(lbfe_exe, base, [*SPHERE, "-lbm_max_steps", 151, "-checkpoint_interval", 151, "-output", half])
+    run_in(lbfe_exe, base, [*SPHERE, "-lbm_max_steps", 400, "-checkpoint_interval", 400, "-output", full])
+    run_in(lbfe_exe, base, [*SPHERE, "-lbm_max_steps", 151, "-checkpoint_interval", 151, "-output", half])
     return full, half
 
 
 def _settling_pair(tmp_path_factory, lbfe_exe, name, options):
     base = tmp_path_factory.mktemp(name)
     full, half = str(base / "full"), str(base / "half")
-    _run_base(lbfe_exe, base, [*options, "-steps", 200, "-checkpoint_interval", 200, "-output", full])
-    _run_base(lbfe_exe, base, [*options, "-steps", 100, "-checkpoint_interval", 100, "-output", half])
+    run_in(lbfe_exe, base, [*options, "-steps", 200, "-checkpoint_interval", 200, "-output", full])
+    run_in(lbfe_exe, base, [*options, "-steps", 100, "-checkpoint_interval", 100, "-output", half])
     return full, half
 
 
@@ -91,15 +72,15 @@ def settling_exact_runs(tmp_path_factory, lbfe_exe):
 def test_sphere_array_restart_is_bit_identical(run_lbfe, tmp_path, sphere_runs):
     full, half = sphere_runs
     rest = str(tmp_path / "rest")
-    p = _run_ok(run_lbfe, *SPHERE, "-lbm_max_steps", 400, "-checkpoint_interval", 400, "-output", rest,
+    p = run_ok(run_lbfe, *SPHERE, "-lbm_max_steps", 400, "-checkpoint_interval", 400, "-output", rest,
                 "-restart", os.path.join(half, "checkpoint"))
     assert "restarting from" in p.stdout and "at step 151" in p.stdout
     with _checkpoint(full) as a, _checkpoint(rest) as b:
         assert a["lbfe"].attrs["step"] == b["lbfe"].attrs["step"] == 400
         assert np.array_equal(a["lattice/populations"][...], b["lattice/populations"][...])
-    fa, fb = _summary(full)["figures"], _summary(rest)["figures"]
+    fa, fb = summary(full)["figures"], summary(rest)["figures"]
     assert fa == fb  # every figure to the last bit
-    assert _summary(rest)["extra"]["checkpoint"]["restart_step"] == 151
+    assert summary(rest)["extra"]["checkpoint"]["restart_step"] == 151
 
 
 def test_settling_sphere_restart_is_bit_identical(run_lbfe, tmp_path, settling_runs):
@@ -107,14 +88,14 @@ def test_settling_sphere_restart_is_bit_identical(run_lbfe, tmp_path, settling_r
     into the checkpoint (without them the figures differed by 6e-11, the populations by 1e-8)."""
     full, half = settling_runs
     rest = str(tmp_path / "rest")
-    p = _run_ok(run_lbfe, *SETTLING, "-steps", 200, "-checkpoint_interval", 200, "-output", rest,
+    p = run_ok(run_lbfe, *SETTLING, "-steps", 200, "-checkpoint_interval", 200, "-output", rest,
                 "-restart", os.path.join(half, "checkpoint"))
     assert "kept link crossings" not in p.stdout  # restored, not rebuilt
     with _checkpoint(full) as a, _checkpoint(rest) as b:
         for name in ("lattice/populations", "lattice/node_type", "solid/displacement", "solid/velocity",
                      "solid/acceleration", "coupling/state"):
             assert np.array_equal(a[name][...], b[name][...]), name
-    assert _summary(full)["figures"] == _summary(rest)["figures"]
+    assert summary(full)["figures"] == summary(rest)["figures"]
 
 
 def test_two_ranks_continue_a_one_rank_checkpoint(run_lbfe, tmp_path, sphere_runs, settling_exact_runs):
@@ -123,7 +104,7 @@ def test_two_ranks_continue_a_one_rank_checkpoint(run_lbfe, tmp_path, sphere_run
     to 1e-10 relative and each vertex's displacement to 1e-12 of the settled distance."""
     sph_full, sph_half = sphere_runs
     sph_rest = str(tmp_path / "sr")
-    p = _run_ok(run_lbfe, *SPHERE, "-lbm_max_steps", 400, "-checkpoint_interval", 400, "-output", sph_rest,
+    p = run_ok(run_lbfe, *SPHERE, "-lbm_max_steps", 400, "-checkpoint_interval", 400, "-output", sph_rest,
                 "-restart", os.path.join(sph_half, "checkpoint"), np=2)
     assert "written on 1 rank(s), now 2" in p.stdout
     with _checkpoint(sph_full) as a, _checkpoint(sph_rest) as b:
@@ -131,10 +112,10 @@ def test_two_ranks_continue_a_one_rank_checkpoint(run_lbfe, tmp_path, sphere_run
 
     full, half = settling_exact_runs
     rest = str(tmp_path / "rest")
-    p = _run_ok(run_lbfe, *SETTLING_EXACT, "-steps", 200, "-checkpoint_interval", 200, "-output", rest,
+    p = run_ok(run_lbfe, *SETTLING_EXACT, "-steps", 200, "-checkpoint_interval", 200, "-output", rest,
                 "-restart", os.path.join(half, "checkpoint"), np=2)
     assert "kept link crossings are from another rank count" in p.stdout
-    fa, fb = _summary(full)["figures"], _summary(rest)["figures"]
+    fa, fb = summary(full)["figures"], summary(rest)["figures"]
     for name, value in fa.items():
         assert fb[name] == pytest.approx(value, rel=1e-10, abs=1e-14), name
     with _checkpoint(full) as a, _checkpoint(rest) as b:
@@ -146,52 +127,29 @@ def test_two_ranks_continue_a_one_rank_checkpoint(run_lbfe, tmp_path, sphere_run
         assert np.abs(pa - pb).max() < 1e-13
 
 
-def _start(lbfe_exe, tmp_path, args, np=1):
-    cmd = [lbfe_exe, *map(str, args)]
-    if np > 1:
-        cmd = ["mpiexec", "--oversubscribe", "-n", str(np), *cmd]
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    return subprocess.Popen(cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-
-
-def _wait_for_progress(proc, timeout=60):
-    """Reads the output until a progress line shows the time loop running."""
-    seen = []
-    deadline = time.time() + timeout
-    while time.time() < deadline:
-        line = proc.stdout.readline()
-        if not line:
-            break
-        seen.append(line)
-        if line.strip().startswith("step "):
-            return seen
-    proc.kill()
-    pytest.fail("no progress line from lbfe:\n" + "".join(seen))
-
-
 LONG = [*SPHERE[:2], "-diameter_lu", "16", *SPHERE[4:], "-lbm_max_steps", 1000000, "-progress_interval", 0.1]
 
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
 def test_signal_checkpoints_and_restart_completes(lbfe_exe, run_lbfe, tmp_path, sig):
     out = str(tmp_path / "out")
-    proc = _start(lbfe_exe, tmp_path, [*LONG, "-output", out])
-    _wait_for_progress(proc)
+    proc = start(lbfe_exe, tmp_path, [*LONG, "-output", out])
+    wait_for_progress(proc)
     proc.send_signal(sig)
     rest, _ = proc.communicate(timeout=60)
     assert proc.returncode == INTERRUPTED, rest
     assert "received: checkpoint at step" in rest
-    s = _summary(out)
+    s = summary(out)
     assert s["status"] == "interrupted"
     step = s["extra"]["checkpoint"]["last_step"]
     assert step > 0 and s["extra"]["checkpoint"]["signal"] == signal.Signals(sig).name
     with _checkpoint(out) as f:
         assert f["lbfe"].attrs["step"] == step and f["lattice"].attrs["steps"] == step
     # The restart runs the steps left to the (new) total and completes.
-    p = _run_ok(run_lbfe, *LONG[:-4], "-lbm_max_steps", step + 100, "-output", out,
+    p = run_ok(run_lbfe, *LONG[:-4], "-lbm_max_steps", step + 100, "-output", out,
                 "-restart", os.path.join(out, "checkpoint"))
     assert f"at step {step}" in p.stdout
-    s = _summary(out)
+    s = summary(out)
     assert s["status"] == "completed" and s["figures"]["steps"] == step + 100
 
 
@@ -199,15 +157,15 @@ def test_signal_to_one_of_two_ranks_stops_both(lbfe_exe, tmp_path):
     """Slurm signals every task; here only one rank gets SIGUSR1, and the step-boundary agreement
     (one MPI_Allreduce) still stops both at the same step, with one checkpoint."""
     out = str(tmp_path / "out")
-    proc = _start(lbfe_exe, tmp_path, [*LONG, "-output", out], np=2)
-    _wait_for_progress(proc)
+    proc = start(lbfe_exe, tmp_path, [*LONG, "-output", out], np=2)
+    wait_for_progress(proc)
     ranks = subprocess.run(["pgrep", "-P", str(proc.pid)], stdout=subprocess.PIPE, text=True).stdout.split()
     assert len(ranks) == 2, ranks
     os.kill(int(ranks[1]), signal.SIGUSR1)
     rest, _ = proc.communicate(timeout=60)
     assert proc.returncode != 0  # mpiexec reports the ranks' exit status 3
     assert "SIGUSR1 received" in rest
-    s = _summary(out)
+    s = summary(out)
     assert s["status"] == "interrupted" and s["mpi_ranks"] == 2
     assert os.path.exists(os.path.join(out, "checkpoint", "checkpoint.h5"))
 
@@ -264,7 +222,7 @@ def test_damaged_checkpoint_is_refused(run_lbfe, tmp_path, good_checkpoint, dama
     p = run_lbfe(*SPHERE, "-lbm_max_steps", 200, "-output", out, "-restart", d)
     assert p.returncode != 0
     assert message in p.stdout
-    s = _summary(out)
+    s = summary(out)
     assert s["status"] == "failed" and message in s["error"]
 
 
@@ -299,7 +257,7 @@ def test_missing_checkpoint_is_refused(run_lbfe, tmp_path):
 
 def test_previous_checkpoint_kept_until_the_new_one_is_complete(run_lbfe, tmp_path):
     out = str(tmp_path / "out")
-    _run_ok(run_lbfe, *SPHERE, "-lbm_max_steps", 300, "-checkpoint_interval", 100, "-output", out)
+    run_ok(run_lbfe, *SPHERE, "-lbm_max_steps", 300, "-checkpoint_interval", 100, "-output", out)
     ck = os.path.join(out, "checkpoint")
     assert sorted(os.listdir(ck)) == ["checkpoint.h5", "previous.h5"]  # no tmp/ left behind
     with h5py.File(os.path.join(ck, "checkpoint.h5"), "r") as a, h5py.File(os.path.join(ck, "previous.h5"), "r") as b:
@@ -332,13 +290,13 @@ COUPLED = {
 def test_coupled_scene_restart_is_bit_identical(run_lbfe, tmp_path, name):
     args, interval, step = COUPLED[name]
     full, rest = str(tmp_path / "full"), str(tmp_path / "rest")
-    _run_ok(run_lbfe, *args, "-checkpoint_interval", interval, "-output", full)
-    p = _run_ok(run_lbfe, *args, "-checkpoint_interval", interval, "-output", rest,
+    run_ok(run_lbfe, *args, "-checkpoint_interval", interval, "-output", full)
+    p = run_ok(run_lbfe, *args, "-checkpoint_interval", interval, "-output", rest,
                 "-restart", os.path.join(full, "checkpoint", "previous.h5"))
     assert f"at step {step}" in p.stdout and "kept link crossings" not in p.stdout
-    timing = [k for k in _summary(full)["figures"] if k.startswith("time_") or k.endswith("_over_lb")]
-    fa = {k: v for k, v in _summary(full)["figures"].items() if k not in timing}
-    fb = {k: v for k, v in _summary(rest)["figures"].items() if k not in timing}
+    timing = [k for k in summary(full)["figures"] if k.startswith("time_") or k.endswith("_over_lb")]
+    fa = {k: v for k, v in summary(full)["figures"].items() if k not in timing}
+    fb = {k: v for k, v in summary(rest)["figures"].items() if k not in timing}
     assert fa == fb
     with _checkpoint(full) as a, _checkpoint(rest) as b:
         assert a["lbfe"].attrs["step"] == b["lbfe"].attrs["step"]

@@ -9,15 +9,14 @@ run, or during its pre-runs, writes a checkpoint and ends the run `interrupted`;
 completes it. About 60 s on the shared 2-core VM (the two runs with pre-runs are most of it).
 """
 
-import json
 import os
 import signal
-import subprocess
-import time
 
 import h5py
 import numpy as np
 import pytest
+
+from checkpoint_runs import INTERRUPTED, run_in, run_ok, start, summary, wait_for_progress
 
 # Two layers, 46 FE steps of the saturated run (0.1 consolidation times).
 COLUMN = ["-scene", "compression", "-layers", "2", "-run_time", "0.1"]
@@ -25,28 +24,16 @@ COLUMN = ["-scene", "compression", "-layers", "2", "-run_time", "0.1"]
 # that the saturated run starts within a second or two.
 GIVEN = [*COLUMN, "-preload", "0", "-permeability", "0.053", "-static_modulus", "0.027"]
 TIMING = {"fe_over_lb", "coupling_over_lb", "contact_over_lb"}  # wall-clock figures
-INTERRUPTED = 3
 STATE = ("lattice/populations", "solid/displacement", "solid/velocity", "solid/acceleration", "coupling/state")
 
 
-def _summary(out):
-    with open(os.path.join(out, "summary.json"), encoding="utf-8") as fh:
-        return json.load(fh)
-
-
 def _physics(out):
-    return {k: v for k, v in _summary(out)["figures"].items() if k not in TIMING}
+    return {k: v for k, v in summary(out)["figures"].items() if k not in TIMING}
 
 
 def _csv(out):
     with open(os.path.join(out, "column.csv"), encoding="utf-8") as fh:
         return fh.read()
-
-
-def _run_ok(run_lbfe, *args):
-    p = run_lbfe(*args, timeout=300)
-    assert p.returncode == 0, p.stdout[-3000:]
-    return p
 
 
 @pytest.fixture(scope="module")
@@ -55,16 +42,13 @@ def column_run(tmp_path_factory, lbfe_exe):
     FE step 20, checkpoint.h5 step 40."""
     base = tmp_path_factory.mktemp("column")
     out = str(base / "full")
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    p = subprocess.run([lbfe_exe, *COLUMN, "-checkpoint_interval", "20", "-output", out], cwd=base, env=env,
-                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=300)
-    assert p.returncode == 0, p.stdout[-3000:]
+    run_in(lbfe_exe, base, [*COLUMN, "-checkpoint_interval", "20", "-output", out])
     return out
 
 
 def test_compression_restart_is_bit_identical(run_lbfe, tmp_path, column_run):
     rest = str(tmp_path / "rest")
-    p = _run_ok(run_lbfe, *COLUMN, "-checkpoint_interval", "20", "-output", rest,
+    p = run_ok(run_lbfe, *COLUMN, "-checkpoint_interval", "20", "-output", rest,
                 "-restart", os.path.join(column_run, "checkpoint", "previous.h5"))
     assert "at step 20" in p.stdout
     # The pre-runs' results come from the checkpoint: neither runs again.
@@ -72,7 +56,7 @@ def test_compression_restart_is_bit_identical(run_lbfe, tmp_path, column_run):
     assert "kept link crossings" not in p.stdout and "spring was written on another" not in p.stdout
     assert _csv(column_run) == _csv(rest)  # every row, to the last digit
     assert _physics(column_run) == _physics(rest)  # the fit and the pre-runs' figures too
-    assert _summary(rest)["derived"]["m_static"] == _summary(column_run)["derived"]["m_static"]
+    assert summary(rest)["derived"]["m_static"] == summary(column_run)["derived"]["m_static"]
     full_ck = os.path.join(column_run, "checkpoint", "checkpoint.h5")
     rest_ck = os.path.join(rest, "checkpoint", "checkpoint.h5")
     with h5py.File(full_ck, "r") as a, h5py.File(rest_ck, "r") as b:
@@ -80,7 +64,7 @@ def test_compression_restart_is_bit_identical(run_lbfe, tmp_path, column_run):
         for name in STATE:
             assert np.array_equal(a[name][...], b[name][...]), name
         # The default explicit integrator's contact has no state of its own.
-        assert _summary(column_run)["derived"]["fe_integrator"] == "explicit"
+        assert summary(column_run)["derived"]["fe_integrator"] == "explicit"
         assert "contact" not in a
 
 
@@ -89,8 +73,8 @@ def test_implicit_contact_restart_is_bit_identical(run_lbfe, tmp_path):
     from FE step 20 continues bit for bit (the pre-runs' values given, so both runs start at once)."""
     args = [*GIVEN, "-fe_integrator", "implicit", "-checkpoint_interval", "20"]
     full, rest = str(tmp_path / "full"), str(tmp_path / "rest")
-    _run_ok(run_lbfe, *args, "-output", full)
-    _run_ok(run_lbfe, *args, "-output", rest, "-restart", os.path.join(full, "checkpoint", "previous.h5"))
+    run_ok(run_lbfe, *args, "-output", full)
+    run_ok(run_lbfe, *args, "-output", rest, "-restart", os.path.join(full, "checkpoint", "previous.h5"))
     assert _csv(full) == _csv(rest)
     with h5py.File(os.path.join(full, "checkpoint", "checkpoint.h5"), "r") as a, \
             h5py.File(os.path.join(rest, "checkpoint", "checkpoint.h5"), "r") as b:
@@ -100,41 +84,25 @@ def test_implicit_contact_restart_is_bit_identical(run_lbfe, tmp_path):
             assert np.array_equal(a[name][...], b[name][...]), name
 
 
-def _wait_for_progress(proc, timeout=120):
-    seen = []
-    deadline = time.time() + timeout
-    while time.time() < deadline:
-        line = proc.stdout.readline()
-        if not line:
-            break
-        seen.append(line)
-        if line.strip().startswith("step "):
-            return seen
-    proc.kill()
-    pytest.fail("no progress line from lbfe:\n" + "".join(seen))
-
-
 def test_compression_sigterm_checkpoints_and_restart_completes(lbfe_exe, run_lbfe, tmp_path):
     ref = str(tmp_path / "ref")
-    _run_ok(run_lbfe, *GIVEN, "-output", ref)
+    run_ok(run_lbfe, *GIVEN, "-output", ref)
     out = str(tmp_path / "out")
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    proc = subprocess.Popen([lbfe_exe, *GIVEN, "-progress_interval", "0.02", "-output", out], cwd=tmp_path, env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    _wait_for_progress(proc)
+    proc = start(lbfe_exe, tmp_path, [*GIVEN, "-progress_interval", "0.02", "-output", out])
+    wait_for_progress(proc, timeout=120)
     proc.send_signal(signal.SIGTERM)
     rest, _ = proc.communicate(timeout=120)
     assert proc.returncode == INTERRUPTED, rest[-3000:]
-    s = _summary(out)
+    s = summary(out)
     assert s["status"] == "interrupted"
     step = s["extra"]["checkpoint"]["last_step"]
     assert 0 < step < 46
     assert "eb_over_ef" not in s["figures"]  # no analysis of a partial series
     with h5py.File(os.path.join(out, "checkpoint", "checkpoint.h5"), "r") as f:
         assert f["lbfe"].attrs["step"] == step and f["scene"].attrs["done"] == step
-    p = _run_ok(run_lbfe, *GIVEN, "-output", out, "-restart", os.path.join(out, "checkpoint"))
+    p = run_ok(run_lbfe, *GIVEN, "-output", out, "-restart", os.path.join(out, "checkpoint"))
     assert f"at step {step}" in p.stdout
-    assert _summary(out)["status"] == "completed"
+    assert summary(out)["status"] == "completed"
     assert _csv(out) == _csv(ref)
     assert _physics(out) == _physics(ref)
 
@@ -144,9 +112,7 @@ def test_compression_signal_during_the_preruns_keeps_their_results(lbfe_exe, run
     saturated run's first step, whose checkpoint holds the pre-runs' results; the restart does not
     run them again and ends as the uninterrupted run does. About 20 s."""
     out = str(tmp_path / "out")
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    proc = subprocess.Popen([lbfe_exe, *COLUMN, "-output", out], cwd=tmp_path, env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)
+    proc = start(lbfe_exe, tmp_path, [*COLUMN, "-output", out])
     seen = []
     for line in proc.stdout:  # the first dry relaxation (under the preload) is done; the second runs
         seen.append(line)
@@ -155,10 +121,10 @@ def test_compression_signal_during_the_preruns_keeps_their_results(lbfe_exe, run
     proc.send_signal(signal.SIGTERM)
     rest, _ = proc.communicate(timeout=180)
     assert proc.returncode == INTERRUPTED, "".join(seen) + rest[-3000:]
-    s = _summary(out)
+    s = summary(out)
     assert s["status"] == "interrupted" and s["extra"]["checkpoint"]["last_step"] == 1
-    p = _run_ok(run_lbfe, *COLUMN, "-output", out, "-restart", os.path.join(out, "checkpoint"))
+    p = run_ok(run_lbfe, *COLUMN, "-output", out, "-restart", os.path.join(out, "checkpoint"))
     assert "at step 1" in p.stdout and "dry stack at rest" not in p.stdout
-    assert _summary(out)["status"] == "completed"
+    assert summary(out)["status"] == "completed"
     assert _csv(out) == _csv(column_run)
     assert _physics(out) == _physics(column_run)
