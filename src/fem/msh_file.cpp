@@ -13,34 +13,13 @@
 namespace lbfe::fem {
 namespace {
 
-// Nodes of the gmsh element types a mesh of this code holds (gmsh's numbering); 0: not checked.
+// Nodes of the gmsh element types this code reads (gmsh's numbering, all of them types PETSc's
+// reader takes); 0: another type. Index: the type.
 int NodesOfType(long long type) {
-  switch (type) {
-    case 1:
-      return 2;  // line
-    case 2:
-      return 3;  // triangle
-    case 3:
-      return 4;  // quadrangle
-    case 4:
-      return 4;  // tetrahedron
-    case 5:
-      return 8;  // hexahedron
-    case 6:
-      return 6;  // prism
-    case 7:
-      return 5;  // pyramid
-    case 8:
-      return 3;  // second-order line
-    case 9:
-      return 6;  // second-order triangle
-    case 11:
-      return 10;  // second-order tetrahedron
-    case 15:
-      return 1;  // point
-    default:
-      return 0;
-  }
+  // line, triangle, quadrangle, tetrahedron, hexahedron, prism, pyramid, second-order line,
+  // second-order triangle, -, second-order tetrahedron, -, -, -, point
+  static const int kNodes[] = {0, 2, 3, 4, 4, 8, 6, 5, 3, 6, 0, 10, 0, 0, 0, 1};
+  return type >= 0 && type < (long long)(sizeof kNodes / sizeof kNodes[0]) ? kNodes[type] : 0;
 }
 
 // What the sections hold that later sections refer to.
@@ -156,15 +135,18 @@ bool CheckCoordinates(MshReader &r) {
   return r.End("three node coordinates");
 }
 
+// A 4.1 $Nodes or $Elements header: blocks, count, min and max tag.
+bool SectionHeader41(MshReader &r, const char *what, long long *blocks, long long *count, long long *lo,
+                     long long *hi) {
+  if (!r.Begin()) return r.Fail(std::string("expected ") + what);
+  return r.Size(blocks, what) && r.Size(count, what) && r.Size(lo, what) && r.Size(hi, what) && r.End(what);
+}
+
 // 4.1 $Nodes: blocks of tags then coordinates, tags within the header's [min, max].
 bool CheckNodes41(MshReader &r, MshContent *c, long long *declared) {
   long long blocks, lo, hi, param, n, tag;
   bool tagged;
-  static const char *kHead = "the $Nodes header (blocks, nodes, min, max tag)";
-  if (!r.Begin()) return r.Fail(std::string("expected ") + kHead);
-  if (!r.Size(&blocks, kHead) || !r.Size(declared, kHead) || !r.Size(&lo, kHead) || !r.Size(&hi, kHead) ||
-      !r.End(kHead))
-    return false;
+  if (!SectionHeader41(r, "the $Nodes header (blocks, nodes, min, max tag)", &blocks, declared, &lo, &hi)) return false;
   for (long long b = 0; b < blocks; ++b) {
     if (!r.Begin()) return EndedEarly(r, "nodes", *declared, (long long)c->nodes.size());
     if (!BlockHeader(r, *c, "a node block header (dim, entity, parametric, count)", &param, &n, &tagged)) return false;
@@ -242,10 +224,7 @@ bool CheckElements41(MshReader &r, MshContent *c, long long *declared) {
   long long blocks, lo, hi, type, n, id, found = 0;
   bool tagged;
   int nodes;
-  static const char *kHead = "the $Elements header (blocks, elements, min, max tag)";
-  if (!r.Begin()) return r.Fail(std::string("expected ") + kHead);
-  if (!r.Size(&blocks, kHead) || !r.Size(declared, kHead) || !r.Size(&lo, kHead) || !r.Size(&hi, kHead) ||
-      !r.End(kHead))
+  if (!SectionHeader41(r, "the $Elements header (blocks, elements, min, max tag)", &blocks, declared, &lo, &hi))
     return false;
   for (long long b = 0; b < blocks; ++b) {
     if (!r.Begin()) return EndedEarly(r, "elements", *declared, found);
@@ -371,6 +350,12 @@ bool CheckSections(MshReader &r, MshContent *c, MshCounts *counts) {
       !ExpectLine(r, "$EndElements"))
     return false;
   counts->elements = (double)elements;
+  // PETSc reads a $Periodic section right after $Elements (-dm_plex_gmsh_periodic, on by default),
+  // with node tags this check does not follow; no solid of lbfe is periodic.
+  if (NextSection(r) == "$Periodic")
+    return r.Refuse(
+        "has a $Periodic section; lbfe's solids are not periodic: write the mesh without periodic "
+        "boundaries");
   if (c->physical_elements == 0)
     return r.Refuse(
         "no element is in a physical group; lbfe finds the solid and its boundaries by physical group "

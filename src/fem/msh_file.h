@@ -17,8 +17,8 @@ struct MshCounts {
 // $Elements), each closed by its $End marker and holding the counts its header declares; every
 // node's coordinates three finite numbers and its tag unique; every node and element block of an
 // entity that $Entities defines; every element of a type PETSc reads, with as many node tags as
-// its type has, each defined in $Nodes; some elements in a physical group. Else what is wrong,
-// naming the file and the line (ASCII) or the byte offset (binary).
+// its type has, each defined in $Nodes; no $Periodic section; some elements in a physical group.
+// Else what is wrong, naming the file and the line (ASCII) or the byte offset (binary).
 std::string CheckMshFile(const std::string &path, MshCounts *counts);
 
 }  // namespace lbfe::fem

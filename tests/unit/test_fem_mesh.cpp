@@ -271,6 +271,11 @@ TEST(FemMesh, WhatPetscsReaderChokesOnIsRefused) {
     const std::string msg = LoadError(EditCube("edited.msh", edit), {});
     EXPECT_NE(msg.find(message), std::string::npos) << msg;
   }
+  const std::string periodic = testing::TempDir() + "periodic22.msh";
+  std::ofstream(periodic)
+      << "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n4\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 "
+         "1\n$EndNodes\n$Elements\n1\n1 4 2 1 1 1 2 3 4\n$EndElements\n$Periodic\n0\n$EndPeriodic\n";
+  EXPECT_NE(LoadError(periodic, {}).find("has a $Periodic section"), std::string::npos);
   // No element in a physical group (2.2: physical tag 0).
   const std::string untagged = testing::TempDir() + "untagged22.msh";
   std::ofstream(untagged) << "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n4\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 "
