@@ -7,6 +7,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 #include "core/collective.h"
 #include "core/memory.h"
@@ -84,6 +85,22 @@ static PetscErrorCode PresentTags(DM dm, const char *name, std::string *out) {
   PetscFunctionReturn(0);
 }
 
+// PETSc's reader, which parses on rank 0 while the other ranks wait in its collective calls. What
+// the file check did not foresee and the reader raises there cannot be agreed on (the others are
+// inside PETSc): on several ranks it becomes a C++ exception, which the application records in
+// summary.json before it aborts the job (application.cpp, ExceptionFailure). Not a hang.
+static PetscErrorCode ReadOnRankZero(MPI_Comm comm, const std::string &path, DM *dm) {
+  PetscMPIInt size;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  const PetscErrorCode ierr = DMPlexCreateGmshFromFile(comm, path.c_str(), PETSC_TRUE, dm);
+  if (ierr && size > 1)
+    throw std::runtime_error("PETSc's gmsh reader failed on mesh file '" + path + "': " + PetscErrorText(ierr) +
+                             " (the other ranks were left inside the reader); fix or regenerate the file");
+  PetscCall(ierr);
+  PetscFunctionReturn(0);
+}
+
 // Every cell a linear tetrahedron of a 3-D mesh.
 static PetscErrorCode CheckTetrahedra(MPI_Comm comm, const std::string &path, DM dm) {
   PetscInt dim, cstart, cend, bad = 0, nbad = 0;
@@ -153,7 +170,7 @@ PetscErrorCode LoadMesh(MPI_Comm comm, const std::string &path, const std::vecto
   // 1. The file, whole, on rank 0: PETSc's reader would raise its errors there alone (a hang).
   PetscCall(CheckOnRankZero(comm, path));
   // 2. Parse on rank 0, interpolated (faces exist, so Face Sets are filled).
-  PetscCall(DMPlexCreateGmshFromFile(comm, path.c_str(), PETSC_TRUE, dm));
+  PetscCall(ReadOnRankZero(comm, path, dm));
   PetscCall(PetscObjectSetName((PetscObject)*dm, "solid"));
   // Not PetscCall: a mesh that fails its checks is destroyed here (the caller gets no DM to free).
   const PetscErrorCode ierr = CheckAndDistribute(comm, path, required, partitioner, dm, expect);

@@ -59,15 +59,6 @@ std::string NextSection(MshReader &r) {
   return "";
 }
 
-// A section this check does not read: its lines through its end marker.
-bool SkipSection(MshReader &r, const std::string &marker) {
-  const std::string end = "$End" + marker.substr(1);
-  std::string line;
-  while (r.Line(&line))
-    if (line == end) return true;
-  return r.Truncated();
-}
-
 // "dim tag "name"" lines (text in both encodings); PETSc keeps a name of up to 127 characters.
 bool CheckPhysicalNames(MshReader &r) {
   long long n, v;
@@ -191,6 +182,13 @@ bool CheckNodeTagsUnique(MshReader &r, MshContent *c) {
   std::sort(c->nodes.begin(), c->nodes.end());
   const auto twice = std::adjacent_find(c->nodes.begin(), c->nodes.end());
   if (twice != c->nodes.end()) return r.Refuse("node tag " + std::to_string(*twice) + " is defined twice in $Nodes");
+  // PETSc's reader maps tags to nodes through an array over the whole span of the tags (8 bytes a
+  // tag): a sparse numbering would make it allocate far more than the mesh.
+  const long long n = (long long)c->nodes.size(), span = n ? c->nodes.back() - c->nodes.front() + 1 : 0;
+  if (span > 64 * n + (1LL << 20))
+    return r.Refuse("its " + std::to_string(n) + " node tags span " + std::to_string(span) +
+                    " numbers, which PETSc's reader would map whole; renumber the nodes (gmsh: "
+                    "gmsh.model.mesh.renumberNodes(), or Mesh > Renumber)");
   return true;
 }
 
@@ -329,8 +327,6 @@ bool CheckSections(MshReader &r, MshContent *c, MshCounts *counts) {
   long long nodes = 0, elements = 0;
   if (!CheckFormat(r, c)) return false;
   std::string section = NextSection(r);
-  for (const char *optional : {"$MeshVersion", "$Domain"})  // Neper's sections, read by PETSc
-    if (section == optional && SkipSection(r, section)) section = NextSection(r);
   if (section == "$PhysicalNames") {
     if (!CheckPhysicalNames(r)) return false;
     section = NextSection(r);

@@ -261,6 +261,11 @@ TEST(FemMesh, WhatPetscsReaderChokesOnIsRefused) {
          const size_t i = std::find(l->begin(), l->end(), "$Nodes") - l->begin();
          (*l)[i + 2] = "0 1 1 1";
        }},
+      {"expected $Entities here: PETSc reads",  // PETSc 3.18 reads no Neper $MeshVersion either
+       [](std::vector<std::string> *l) {
+         const size_t i = std::find(l->begin(), l->end(), "$EndMeshFormat") - l->begin();
+         l->insert(l->begin() + (long)i + 1, {"$MeshVersion", "2.2.0", "$EndMeshVersion"});
+       }},
       {"expected $Entities here: PETSc reads",
        [](std::vector<std::string> *l) {
          const size_t i = std::find(l->begin(), l->end(), "$Entities") - l->begin();
@@ -271,6 +276,10 @@ TEST(FemMesh, WhatPetscsReaderChokesOnIsRefused) {
     const std::string msg = LoadError(EditCube("edited.msh", edit), {});
     EXPECT_NE(msg.find(message), std::string::npos) << msg;
   }
+  const std::string sparse = testing::TempDir() + "sparse22.msh";
+  std::ofstream(sparse) << "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n4\n1 0 0 0\n2 1 0 0\n3 0 1 0\n"
+                           "2000000000 0 0 1\n$EndNodes\n$Elements\n1\n1 4 2 1 1 1 2 3 2000000000\n$EndElements\n";
+  EXPECT_NE(LoadError(sparse, {}).find("node tags span 2000000000 numbers"), std::string::npos);
   const std::string periodic = testing::TempDir() + "periodic22.msh";
   std::ofstream(periodic)
       << "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n4\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 "
