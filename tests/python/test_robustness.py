@@ -464,3 +464,23 @@ def test_implicit_contact_options_with_the_explicit_step_are_reported(run_lbfe, 
     assert "lbfe: warning: " + predictor in p.stdout
     assert predictor in s["warnings"] and scale in s["warnings"]
     assert not [w for w in s["warnings"] if "-contact_implicit" in w or "-contact_tangent_interval" in w]
+
+
+def test_petsc_reader_failure_on_rank_zero_aborts_recorded(run_lbfe, tmp_path):
+    # A boundary triangle whose nodes are no face of any tetrahedron passes the file check (it reads
+    # no topology); PETSc's reader raises it on rank 0 alone, inside its collective calls. Was: a
+    # hang. Now rank 0 records the error in summary.json and aborts the job.
+    lines, nodes, tets = read_msh41(CUBE)
+    i = lines.index("$Elements") + 2
+    while int(lines[i].split()[2]) != 2:  # to the first triangle block
+        i += 1 + int(lines[i].split()[3])
+    tag, a, b, _ = lines[i + 1].split()
+    around_a = {t for _, nd in tets if int(a) in nd for t in nd}
+    far = next(t for t in nodes if t not in around_a)  # so no tetrahedron has a, b and far
+    lines[i + 1] = f"{tag} {a} {b} {far}"
+    (tmp_path / "facet.msh").write_text("\n".join(lines))
+    p = run_lbfe("-scene", "patch", "-mesh", "facet.msh", "-output", "out", np=2, timeout=60)
+    assert p.returncode != 0
+    assert "Could not determine Plex facet" in p.stdout and "aborting all 2 ranks" in p.stdout, p.stdout[-3000:]
+    s = summary(tmp_path / "out")
+    assert s["status"] == "failed" and "PETSc's gmsh reader failed on mesh file 'facet.msh'" in s["error"]
