@@ -1,5 +1,7 @@
 #include "fem/msh_reader.h"
 
+#include <petscsys.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <climits>
@@ -126,7 +128,10 @@ bool MshReader::Size(long long *v, const char *what) {
     if (!Read(&u, sizeof u)) return false;
     *v = u > (std::uint64_t)INT64_MAX ? -1 : (long long)u;
   }
-  if (*v < 0 || *v > INT64_MAX / 64) return Fail(std::string("expected ") + what + " (a size out of range)");
+  // PETSc's reader keeps sizes and tags in its PetscInt (32 bits in Debian's PETSc).
+  if (*v < 0 || *v > (long long)PETSC_MAX_INT)
+    return Fail(std::string("expected ") + what + " (a size or tag from 0 to " + std::to_string(PETSC_MAX_INT) +
+                ", what PETSc's index holds)");
   return true;
 }
 

@@ -35,7 +35,7 @@ class MshReader {
   bool BeginText();
   bool AtMarker() const { return at_marker_; }
   bool Int(long long *v, const char *what);   // int32 in binary
-  bool Size(long long *v, const char *what);  // the data size in binary (4.1), never negative
+  bool Size(long long *v, const char *what);  // data size in binary (4.1); 0 to PETSC_MAX_INT
   bool Real(double *v, const char *what);     // a finite double
   bool Ints(size_t n, std::vector<long long> *v, const char *what);
   // A text record's words not read yet, joined by single spaces (and consumed).

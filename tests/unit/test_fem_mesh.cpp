@@ -252,6 +252,11 @@ TEST(FemMesh, WhatPetscsReaderChokesOnIsRefused) {
          const size_t i = std::find(l->begin(), l->end(), "0 2 0 1") - l->begin();
          (*l)[i + 1] = "1";
        }},
+      {"what PETSc's index holds",  // a tag beyond its 32-bit PetscInt
+       [](std::vector<std::string> *l) {
+         const size_t i = std::find(l->begin(), l->end(), "0 2 0 1") - l->begin();
+         (*l)[i + 1] = "3000000000";
+       }},
       {"a block of entity 7 of dimension 3, which the $Entities section does not define",
        [](std::vector<std::string> *l) { (*l)[FirstElementOfType(*l, 4) - 1].replace(0, 3, "3 7"); }},
       {"gmsh element type 20 is not one lbfe reads",
