@@ -80,6 +80,52 @@ class StepCosts {
   coupling::CouplingSeconds stages0_{};
 };
 
+// The saturated run's parts, shared by WetRun's steps (destroyed in the reverse order of their set-up).
+struct WetParts {
+  WetParts() = default;
+  WetParts(const WetParts &) = delete;
+  WetParts &operator=(const WetParts &) = delete;
+  ~WetParts() {
+    (void)VecDestroy(&load);
+    (void)VecDestroy(&full_load);
+    (void)VecDestroy(&preload);
+  }
+  std::unique_ptr<fem::TimeIntegrator> integrator;
+  contact::SolidContact contact;
+  contact::ContactSetup csetup;
+  lbm::LatticeFluid lf;
+  coupling::CoupledSolid coupled;
+  scenes::TopPlate plate;
+  contact::ExplicitContact explicit_contact;
+  contact::ImplicitContact implicit;
+  Vec load = nullptr, full_load = nullptr, preload = nullptr;  // the fibres' load now, the increment, the preload
+  double ramp_steps = 0, on_fibre = 1, z_plate = 0, plate_load = 0;
+  PetscInt n[3] = {0, 0, 0};  // the lattice
+};
+
+// What the saturated run checkpoints: the pre-runs, the solid, the fluid, the coupling, the implicit
+// contact's spring (the explicit step's contact has none: ExplicitContact works from u, v, a) and
+// the loop's state, in that order.
+struct WetCheckpoint {
+  WetCheckpoint(fem::ElasticSolid &s, WetParts &w, Checkpointable &preruns, CheckpointState::SaveFn save,
+                CheckpointState::LoadFn load, bool explicit_fe)
+      : solid(s, *w.integrator),
+        fluid(w.lf),
+        coupling(w.coupled),
+        contact(w.implicit, s.Stiffness()),
+        loop(std::move(save), std::move(load)) {
+    parts = {&preruns, &solid, &fluid, &coupling};
+    if (!explicit_fe) parts.push_back(&contact);
+    parts.push_back(&loop);
+  }
+  fem::IntegratorCheckpoint solid;
+  lbm::LatticeCheckpoint fluid;
+  coupling::CouplingCheckpoint coupling;
+  contact::ImplicitContactCheckpoint contact;
+  CheckpointState loop;
+  std::vector<Checkpointable *> parts;
+};
+
 class CompressionScene : public Scene {
  public:
   PetscErrorCode ReadOptions(RunContext &ctx) override;
@@ -96,6 +142,14 @@ class CompressionScene : public Scene {
                                 fem::TimeIntegrator &integrator);
   PetscErrorCode PermeabilityRun(RunContext &ctx);
   PetscErrorCode WetRun(RunContext &ctx, fem::ElasticSolid &solid, fem::SolidSurface &surface, Checkpointable &preruns);
+  PetscErrorCode PlanWetRun(RunContext &ctx, WetParts *w);
+  PetscErrorCode SetupWetLoads(fem::ElasticSolid &solid, WetParts *w);
+  PetscErrorCode SetupWetSolid(RunContext &ctx, fem::ElasticSolid &solid, fem::SolidSurface &surface, WetParts *w);
+  PetscErrorCode SetupWetFluid(RunContext &ctx, fem::ElasticSolid &solid, fem::SolidSurface &surface, WetParts *w);
+  PetscErrorCode StartCoupling(RunContext &ctx, fem::ElasticSolid &solid, fem::SolidSurface &surface, WetCheckpoint &cp,
+                               WetParts *w);
+  PetscErrorCode Consolidate(RunContext &ctx, fem::ElasticSolid &solid, WetCheckpoint &cp, WetParts *w);
+  PetscErrorCode SampleColumn(RunContext &ctx, fem::ElasticSolid &solid, WetParts &w, PetscInt step, TimeSeries *csv);
   PetscErrorCode CheckContactTimeStep(RunContext &ctx, contact::SolidContact &contact, fem::ElasticSolid &solid,
                                       contact::ContactLaw *law, double *dt_crit);
   PetscErrorCode ChooseIntegrator(RunContext &ctx, fem::ElasticSolid &solid, double dt_contact,
@@ -572,16 +626,35 @@ PetscErrorCode CompressionScene::ChooseIntegrator(RunContext &ctx, fem::ElasticS
   PetscFunctionReturn(0);
 }
 
+// The saturated run: its length, loads, contact and FE integrator, the fluid, the coupling (from a
+// checkpoint on -restart), then the consolidation loop and its outputs.
 PetscErrorCode CompressionScene::WetRun(RunContext &ctx, fem::ElasticSolid &solid, fem::SolidSurface &surface,
                                         Checkpointable &preruns) {
-  std::unique_ptr<fem::TimeIntegrator> integrator;
-  contact::SolidContact contact;
-  contact::ContactSetup csetup;
-  lbm::LatticeFluid lf;
-  coupling::CoupledSolid coupled;
-  Vec load, full_load, preload;
+  WetParts w;
   PetscFunctionBeginUser;
-  // 1. Run length from the consolidation time H^2/c_v, c_v = K M / mu.
+  PetscCall(PlanWetRun(ctx, &w));
+  PetscCall(SetupWetLoads(solid, &w));
+  PetscCall(SetupWetSolid(ctx, solid, surface, &w));
+  PetscCall(SetupWetFluid(ctx, solid, surface, &w));
+  WetCheckpoint cp(
+      solid, w, preruns, [this](CheckpointWriter &wr) { return SaveLoop(wr); },
+      [this](CheckpointReader &r) { return LoadLoop(r); }, explicit_fe_);
+  PetscCall(StartCoupling(ctx, solid, surface, cp, &w));
+  PetscCall(ctx.CheckOptionsUsed());
+  PetscCall(Consolidate(ctx, solid, cp, &w));
+  if (plate_) PetscCall(ReportPlate(ctx, w.plate, solid, w.integrator->Displacement()));
+  if (ctx.checkpoint.Interrupted()) PetscFunctionReturn(0);
+  {
+    ScopedTimer t(ctx.timers, Module::IO);
+    PetscCall(
+        fem::WriteSolidFields(solid, w.integrator->Displacement(), ctx.output_dir, "column", steps_, (double)steps_));
+  }
+  PetscFunctionReturn(0);
+}
+
+// The run length from the consolidation time H^2/c_v, c_v = K M / mu, and the ramp's.
+PetscErrorCode CompressionScene::PlanWetRun(RunContext &ctx, WetParts *w) {
+  PetscFunctionBeginUser;
   const double H = height_, tc = H * H * mu_ / (k_ * m_static_);
   steps_ = (PetscInt)std::ceil(run_time_ * tc);
   ctx.summary.Derived("consolidation_time_estimate_lu", tc);
@@ -591,135 +664,126 @@ PetscErrorCode CompressionScene::WetRun(RunContext &ctx, fem::ElasticSolid &soli
              " steps (%.3g consolidation times of %.4g steps) > -max_steps %" PetscInt_FMT
              "; shorten -run_time, raise -compressibility or -max_steps",
              steps_, run_time_, tc, max_steps_);
-  const double ramp_steps = history_ == 1 ? ramp_time_ * tc : 0.0;
-  ctx.summary.Derived("ramp_time", ramp_steps);
+  w->ramp_steps = history_ == 1 ? ramp_time_ * tc : 0.0;
+  ctx.summary.Derived("ramp_time", w->ramp_steps);
   ctx.summary.Derived("load_start_time", 0.0);
-  // 2. The solid at rest, its load, Newmark at the LB time step.
-  PetscCall(solid.CreateVector(&full_load));
-  PetscCall(solid.CreateVector(&load));
-  PetscCall(solid.CreateVector(&preload));
-  PetscCall(scenes::AddColumnLoad(solid, geom_, sigma0_, full_load));
-  if (sigmap_ > 0) PetscCall(scenes::AddColumnLoad(solid, geom_, sigmap_, preload));
-  // With a top plate the plate carries the increment; the fibre keeps the preload.
-  const double on_fibre = plate_ ? 0.0 : 1.0, z_plate = H + law_.sc;
-  PetscCall(VecWAXPY(load, on_fibre * (history_ == 0 ? 1.0 : 0.0), full_load, preload));
-  // 3. The contact (with the plate's plane), its stable step, and the FE integrator that goes with it.
-  PetscCall(ContactSetupFor(true, &csetup));
-  if (plate_) csetup.planes.push_back(contact::Plane{{0, 0, -1}, -z_plate, {0, 0, 0}});
-  PetscCall(contact.Setup(surface, csetup, [](PetscInt tag) { return tag >= 1001 && tag < 2000; }));
+  w->plate_load = history_ == 0 ? sigma0_ * geom_.s * geom_.s : 0.0;
+  PetscFunctionReturn(0);
+}
+
+// The fibres' loads: the preload, the increment (full_load, ramped in by LoadAt) and their sum at
+// the start. With a top plate the plate carries the increment; the fibres keep the preload.
+PetscErrorCode CompressionScene::SetupWetLoads(fem::ElasticSolid &solid, WetParts *w) {
+  PetscFunctionBeginUser;
+  PetscCall(solid.CreateVector(&w->full_load));
+  PetscCall(solid.CreateVector(&w->load));
+  PetscCall(solid.CreateVector(&w->preload));
+  PetscCall(scenes::AddColumnLoad(solid, geom_, sigma0_, w->full_load));
+  if (sigmap_ > 0) PetscCall(scenes::AddColumnLoad(solid, geom_, sigmap_, w->preload));
+  w->on_fibre = plate_ ? 0.0 : 1.0;
+  w->z_plate = height_ + law_.sc;
+  PetscCall(VecWAXPY(w->load, w->on_fibre * (history_ == 0 ? 1.0 : 0.0), w->full_load, w->preload));
+  PetscFunctionReturn(0);
+}
+
+// The contact (with the plate's plane), its stable step, and the FE integrator that goes with it.
+PetscErrorCode CompressionScene::SetupWetSolid(RunContext &ctx, fem::ElasticSolid &solid, fem::SolidSurface &surface,
+                                               WetParts *w) {
+  PetscFunctionBeginUser;
+  PetscCall(ContactSetupFor(true, &w->csetup));
+  if (plate_) w->csetup.planes.push_back(contact::Plane{{0, 0, -1}, -w->z_plate, {0, 0, 0}});
+  PetscCall(w->contact.Setup(surface, w->csetup, [](PetscInt tag) { return tag >= 1001 && tag < 2000; }));
   contact_traction_ = (sigmap_ + sigma0_) * geom_.s * geom_.s / (coupling_.l_fea * coupling_.l_fea);
   ctx.summary.Derived("contact_traction_lu", contact_traction_);
-  contact::ContactLaw wet_law = csetup.law;
+  contact::ContactLaw wet_law = w->csetup.law;
   double dt_contact = 0;
-  PetscCall(CheckContactTimeStep(ctx, contact, solid, &wet_law, &dt_contact));
+  PetscCall(CheckContactTimeStep(ctx, w->contact, solid, &wet_law, &dt_contact));
   fem::NewmarkParameters np;
   PetscCall(ChooseIntegrator(ctx, solid, dt_contact, &np));
-  {
-    ScopedTimer t(ctx.timers, Module::Setup);
-    PetscCall(fem::CreateIntegrator(solid, np, load, &integrator));
-  }
-  // 4. The fluid: periodic across, walls below (the impermeable bottom) and above the free fluid.
-  const PetscInt nz = (PetscInt)std::ceil(plate_ == 2 ? z_plate : H + margin_ * geom_.d);
-  const PetscInt n[3] = {(PetscInt)geom_.s, (PetscInt)geom_.s, nz};
+  ScopedTimer t(ctx.timers, Module::Setup);
+  PetscCall(fem::CreateIntegrator(solid, np, w->load, &w->integrator));
+  PetscFunctionReturn(0);
+}
+
+// The fluid: periodic across, walls below (the impermeable bottom) and above the free fluid (or the
+// impermeable plate); the solid at its preloaded start.
+PetscErrorCode CompressionScene::SetupWetFluid(RunContext &ctx, fem::ElasticSolid &solid, fem::SolidSurface &surface,
+                                               WetParts *w) {
+  PetscFunctionBeginUser;
+  const PetscInt nz = (PetscInt)std::ceil(plate_ == 2 ? w->z_plate : height_ + margin_ * geom_.d);
+  w->n[0] = w->n[1] = (PetscInt)geom_.s;
+  w->n[2] = nz;
   const bool periodic[3] = {true, true, false};
-  ctx.summary.Derived("lattice", std::vector<PetscInt>{n[0], n[1], n[2]});
-  coupling::MeshPlacement place;
-  place.wetted = [](PetscInt tag) { return tag >= 1001 && tag < 2000; };
-  {
-    ScopedTimer t(ctx.timers, Module::Setup);
-    // With a plate the pore pressure is read against rho0 (a sealed column has no reservoir): the
-    // fluid's mass must stay that of its start, less what an impermeable plate's motion displaces,
-    // or it drifts (conserve_mass puts it back).
-    lbm::FluidParams fp = fluid_;
-    fp.conserve_mass = fp.conserve_mass || plate_ != 0;
-    PetscCall(lf.Setup(ctx.comm, n, periodic, fp));
-    const double zero[3] = {0, 0, 0};
-    PetscCall(lf.Initialise(fluid_.rho0, zero));
-    PetscCall(PreloadedStart(solid, surface, contact, *integrator));
-  }
-  // A restart puts the solid where the checkpoint left it before the coupling starts from its
-  // surface, then the populations, the implicit contact's spring and the loop's state over that.
-  fem::IntegratorCheckpoint solid_state(solid, *integrator);
-  lbm::LatticeCheckpoint fluid_state(lf);
-  coupling::CouplingCheckpoint coupling_state(coupled);
-  contact::ImplicitContact implicit;
-  contact::ImplicitContactCheckpoint contact_state(implicit, solid.Stiffness());
-  CheckpointState loop_state([this](CheckpointWriter &w) { return SaveLoop(w); },
-                             [this](CheckpointReader &r) { return LoadLoop(r); });
-  // The explicit integrator's contact has no state of its own (ExplicitContact works from u, v, a).
-  std::vector<Checkpointable *> parts = {&preruns, &solid_state, &fluid_state, &coupling_state, &loop_state};
-  if (!explicit_fe_) parts.insert(parts.end() - 1, &contact_state);
+  ctx.summary.Derived("lattice", std::vector<PetscInt>{w->n[0], w->n[1], w->n[2]});
+  ScopedTimer t(ctx.timers, Module::Setup);
+  // With a plate the pore pressure is read against rho0 (a sealed column has no reservoir): the
+  // fluid's mass must stay that of its start, less what an impermeable plate's motion displaces,
+  // or it drifts (conserve_mass puts it back).
+  lbm::FluidParams fp = fluid_;
+  fp.conserve_mass = fp.conserve_mass || plate_ != 0;
+  PetscCall(w->lf.Setup(ctx.comm, w->n, periodic, fp));
+  const double zero[3] = {0, 0, 0};
+  PetscCall(w->lf.Initialise(fluid_.rho0, zero));
+  PetscCall(PreloadedStart(solid, surface, w->contact, *w->integrator));
+  PetscFunctionReturn(0);
+}
+
+// The coupling from the solid's surface, the plate, the contact the FE step calls before each step.
+// A restart puts the solid where the checkpoint left it before the coupling starts from its
+// surface, then the populations, the implicit contact's spring and the loop's state over that.
+PetscErrorCode CompressionScene::StartCoupling(RunContext &ctx, fem::ElasticSolid &solid, fem::SolidSurface &surface,
+                                               WetCheckpoint &cp, WetParts *w) {
+  PetscFunctionBeginUser;
   PetscCheck(!(plate_ && ctx.checkpoint.Restarting()), ctx.comm, PETSC_ERR_SUP,
              "-restart with -plate: the plate's position and velocity are not checkpointed; run it again without "
              "-restart");
   if (ctx.checkpoint.Restarting()) {
-    PetscCall(ctx.checkpoint.Restore({&solid_state, &loop_state}));
-    PetscCall(surface.Update(*integrator));
+    PetscCall(ctx.checkpoint.Restore({&cp.solid, &cp.loop}));
+    PetscCall(surface.Update(*w->integrator));
   }
+  coupling::MeshPlacement place;
+  place.wetted = [](PetscInt tag) { return tag >= 1001 && tag < 2000; };
   {
     ScopedTimer t(ctx.timers, Module::Setup);
-    PetscCall(coupled.Setup(lf, {true, true, false}, surface, *integrator, place, coupling_, ctx.timers));
+    PetscCall(w->coupled.Setup(w->lf, {true, true, false}, surface, *w->integrator, place, coupling_, ctx.timers));
   }
-  scenes::TopPlate plate;
-  double plate_load = history_ == 0 ? sigma0_ * geom_.s * geom_.s : 0.0;
-  if (plate_) PetscCall(SetupPlate(ctx, z_plate, csetup, &plate));
-  contact::ExplicitContact explicit_contact;
+  if (plate_) PetscCall(SetupPlate(ctx, w->z_plate, w->csetup, &w->plate));
   if (explicit_fe_) {
-    PetscCall(explicit_contact.Setup(solid, *integrator, contact));
+    PetscCall(w->explicit_contact.Setup(solid, *w->integrator, w->contact));
   } else {
-    PetscCall(implicit.Setup(solid, *integrator, contact, tangent_interval_, tangent_scale_));
-    implicit.SetPredictor(predictor_);
+    PetscCall(w->implicit.Setup(solid, *w->integrator, w->contact, tangent_interval_, tangent_scale_));
+    w->implicit.SetPredictor(predictor_);
   }
   if (ctx.checkpoint.Restarting()) {
-    std::vector<Checkpointable *> rest = {&coupling_state, &fluid_state};
-    if (!explicit_fe_) rest.push_back(&contact_state);
+    std::vector<Checkpointable *> rest = {&cp.coupling, &cp.fluid};
+    if (!explicit_fe_) rest.push_back(&cp.contact);
     PetscCall(ctx.checkpoint.Restore(rest));
   }
-  coupled.BeforeSolidStep([&]() -> PetscErrorCode {
+  w->coupled.BeforeSolidStep([this, &ctx, w]() -> PetscErrorCode {
     PetscFunctionBeginUser;
     ScopedTimer t(ctx.timers, Module::Contact);
-    PetscCall(plate.Step((double)coupling_.lb_steps_per_fe, plate_load, contact, lf));
+    PetscCall(w->plate.Step((double)coupling_.lb_steps_per_fe, w->plate_load, w->contact, w->lf));
     if (explicit_fe_)
-      PetscCall(explicit_contact.BeforeStep());
+      PetscCall(w->explicit_contact.BeforeStep());
     else if (implicit_)
-      PetscCall(implicit.BeforeStep());
+      PetscCall(w->implicit.BeforeStep());
     else
-      PetscCall(contact.Apply());
+      PetscCall(w->contact.Apply());
     PetscFunctionReturn(0);
   });
-  PetscCall(ctx.CheckOptionsUsed());
-  // 5. Consolidation: every step LB -> forces + contact -> Newmark -> move; a CSV row now and then.
+  PetscFunctionReturn(0);
+}
+
+// Consolidation: every step LB -> forces + contact -> FE step -> move; a column.csv row now and
+// then (the rows up to the checkpoint first, on a restart), the step costs at the end.
+PetscErrorCode CompressionScene::Consolidate(RunContext &ctx, fem::ElasticSolid &solid, WetCheckpoint &cp,
+                                             WetParts *w) {
   TimeSeries csv;
+  PetscFunctionBeginUser;
   std::vector<std::string> cols = {"step",     "time",    "top_displacement", "bottom_pressure",
                                    "top_flux", "min_gap", "max_solid_speed",  "flipped_nodes"};
   for (PetscInt k = 0; k < geom_.layers; ++k) cols.push_back("layer_" + std::to_string(k));
   PetscCall(csv.Open(ctx.comm, ctx.Path("column.csv"), cols));
-  const PetscInt kflux = std::min<PetscInt>(nz - 2, (PetscInt)std::ceil(H) + 1);
-  const PetscInt every = std::max<PetscInt>(1, steps_ / 400), nfe = steps_ / coupling_.lb_steps_per_fe;
-  Progress progress(ctx.comm, nfe, 0.0, (double)n[0] * n[1] * n[2] * coupling_.lb_steps_per_fe, "MLUPS", 1e-6,
-                    ctx.progress_interval);
-  auto sample = [&](PetscInt step) -> PetscErrorCode {
-    std::vector<double> uz;
-    double p, q;
-    PetscFunctionBeginUser;
-    PetscCall(scenes::LayerDisplacements(solid, geom_, integrator->Displacement(), &uz));
-    for (size_t k = 0; k < uz.size(); ++k) uz[k] -= preload_uz_[k];  // from the preloaded state
-    PetscCall(scenes::ColumnFluid(lf, kflux, &p, &q));
-    PetscCheck(std::isfinite(uz.back()) && std::isfinite(p), ctx.comm, PETSC_ERR_FP,
-               "compression: non-finite top displacement or pressure at step %" PetscInt_FMT, step);
-    PetscReal vmax;
-    PetscCall(VecNorm(integrator->Velocity(), NORM_INFINITY, &vmax));
-    // Nodes covered or uncovered by the last surface move (all ranks).
-    const auto &cnt = coupled.Coupling().Counters();
-    PetscInt flipped = cnt.covered + cnt.uncovered;
-    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &flipped, 1, MPIU_INT, MPI_SUM, ctx.comm));
-    std::vector<double> row = {(double)step, (double)step,   uz.back(), p, q, contact.Totals().min_gap,
-                               vmax,         (double)flipped};
-    row.insert(row.end(), uz.begin(), uz.end());
-    PetscCall(csv.Append(row));
-    rows_.insert(rows_.end(), row.begin(), row.end());
-    PetscFunctionReturn(0);
-  };
   if (ctx.checkpoint.Restarting()) {
     // The rows up to the checkpoint, as they were written (rows after it, from the interrupted run,
     // are dropped).
@@ -730,42 +794,57 @@ PetscErrorCode CompressionScene::WetRun(RunContext &ctx, fem::ElasticSolid &soli
       PetscCall(csv.Append(
           std::vector<double>(rows_.begin() + (std::ptrdiff_t)r, rows_.begin() + (std::ptrdiff_t)(r + cols.size()))));
   } else {
-    PetscCall(sample(0));
+    PetscCall(SampleColumn(ctx, solid, *w, 0, &csv));
   }
+  const PetscInt lbs = coupling_.lb_steps_per_fe, every = std::max<PetscInt>(1, steps_ / 400), nfe = steps_ / lbs;
+  Progress progress(ctx.comm, nfe, 0.0, (double)w->n[0] * w->n[1] * w->n[2] * lbs, "MLUPS", 1e-6,
+                    ctx.progress_interval);
   StepCosts costs;
-  PetscCall(costs.Start(ctx, coupled));
+  PetscCall(costs.Start(ctx, w->coupled));
   const PetscInt first = done_ + 1;
   for (PetscInt s = first; s <= nfe; ++s) {
-    const PetscInt step = s * coupling_.lb_steps_per_fe;
-    const double ramp = history_ == 1 ? std::min(1.0, step / std::max(ramp_steps, 1.0)) : 1.0;
-    if (history_ == 1) PetscCall(VecWAXPY(load, on_fibre * ramp, full_load, preload));
-    plate_load = ramp * sigma0_ * geom_.s * geom_.s;
-    if (s == nfe - nfe / 4) plate.StartAverage();  // the plate's figures: means over the last quarter
-    PetscCall(coupled.Step());
+    const PetscInt step = s * lbs;
+    const double ramp = history_ == 1 ? std::min(1.0, step / std::max(w->ramp_steps, 1.0)) : 1.0;
+    if (history_ == 1) PetscCall(VecWAXPY(w->load, w->on_fibre * ramp, w->full_load, w->preload));
+    w->plate_load = ramp * sigma0_ * geom_.s * geom_.s;
+    if (s == nfe - nfe / 4) w->plate.StartAverage();  // the plate's figures: means over the last quarter
+    PetscCall(w->coupled.Step());
     PetscCall(progress.Update(s));
-    if (step % every == 0 || s == nfe) PetscCall(sample(step));
+    if (step % every == 0 || s == nfe) PetscCall(SampleColumn(ctx, solid, *w, step, &csv));
     done_ = s;
     bool stop;
-    PetscCall(ctx.checkpoint.AtStep(s, parts, &stop));
+    PetscCall(ctx.checkpoint.AtStep(s, cp.parts, &stop));
     if (stop) break;
   }
   PetscCall(csv.Close());
-  if (plate_) PetscCall(ReportPlate(ctx, plate, solid, integrator->Displacement()));
-  if (ctx.checkpoint.Interrupted()) {
-    PetscCall(VecDestroy(&load));
-    PetscCall(VecDestroy(&full_load));
-    PetscCall(VecDestroy(&preload));
-    PetscFunctionReturn(0);
-  }
-  PetscCall(costs.Report(ctx, coupled, (nfe - first + 1) * coupling_.lb_steps_per_fe));
-  {
-    ScopedTimer t(ctx.timers, Module::IO);
-    PetscCall(
-        fem::WriteSolidFields(solid, integrator->Displacement(), ctx.output_dir, "column", steps_, (double)steps_));
-  }
-  PetscCall(VecDestroy(&load));
-  PetscCall(VecDestroy(&full_load));
-  PetscCall(VecDestroy(&preload));
+  if (!ctx.checkpoint.Interrupted()) PetscCall(costs.Report(ctx, w->coupled, (nfe - first + 1) * lbs));
+  PetscFunctionReturn(0);
+}
+
+// One column.csv row (kept in rows_ for the checkpoint): the layers' displacements from the
+// preloaded state, the bottom pressure and the flux through the top, the smallest gap, the fastest
+// solid node and the nodes covered or uncovered by the last surface move (all ranks).
+PetscErrorCode CompressionScene::SampleColumn(RunContext &ctx, fem::ElasticSolid &solid, WetParts &w, PetscInt step,
+                                              TimeSeries *csv) {
+  std::vector<double> uz;
+  double p, q;
+  PetscReal vmax;
+  PetscFunctionBeginUser;
+  PetscCall(scenes::LayerDisplacements(solid, geom_, w.integrator->Displacement(), &uz));
+  for (size_t k = 0; k < uz.size(); ++k) uz[k] -= preload_uz_[k];
+  const PetscInt kflux = std::min<PetscInt>(w.n[2] - 2, (PetscInt)std::ceil(height_) + 1);
+  PetscCall(scenes::ColumnFluid(w.lf, kflux, &p, &q));
+  PetscCheck(std::isfinite(uz.back()) && std::isfinite(p), ctx.comm, PETSC_ERR_FP,
+             "compression: non-finite top displacement or pressure at step %" PetscInt_FMT, step);
+  PetscCall(VecNorm(w.integrator->Velocity(), NORM_INFINITY, &vmax));
+  const auto &cnt = w.coupled.Coupling().Counters();
+  PetscInt flipped = cnt.covered + cnt.uncovered;
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &flipped, 1, MPIU_INT, MPI_SUM, ctx.comm));
+  std::vector<double> row = {(double)step, (double)step,   uz.back(), p, q, w.contact.Totals().min_gap,
+                             vmax,         (double)flipped};
+  row.insert(row.end(), uz.begin(), uz.end());
+  PetscCall(csv->Append(row));
+  rows_.insert(rows_.end(), row.begin(), row.end());
   PetscFunctionReturn(0);
 }
 
