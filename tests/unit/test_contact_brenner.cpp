@@ -80,7 +80,9 @@ TEST(Brenner, TwoSpheres) {
     const double l = BrennerTwoSpheres(h);
     ASSERT_TRUE(std::isfinite(l)) << h;
     EXPECT_LT(l, previous) << h;
-    if (h < 1) EXPECT_LT(l, 0.5 * BrennerSphereWall(h)) << h;
+    if (h < 1) {
+      EXPECT_LT(l, 0.5 * BrennerSphereWall(h)) << h;
+    }
     previous = l;
   }
   EXPECT_TRUE(std::isnan(BrennerTwoSpheres(0.0)));
