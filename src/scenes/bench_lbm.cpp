@@ -7,9 +7,14 @@
 // figure, as STREAM itself reports: the steps run in -blocks timed blocks (mlups from the fastest,
 // mlups_median beside it), and the triad runs before and after them.
 //   lbfe -scene bench-lbm -n 128 -steps 100
+// Units: none. The figures are node updates per second and their ratio to the machine's bandwidth,
+// which no physical scale changes (the kernel does the same work per node whatever dx, dt and the
+// fluid are), so the scene takes no SI inputs: the physical-input options of the other scenes are
+// refused by name rather than ignored (README, Units).
 #include <algorithm>
 #include <cmath>
 #include <ctime>
+#include <string>
 #include <vector>
 
 #include "core/options.h"
@@ -64,6 +69,11 @@ class BenchLbmScene : public Scene {
     PetscCall(opts.Real("-triad_mb", "megabytes per STREAM array on each rank", &triad_mb_, 1.0));
     PetscCall(lbm::ReadFluidOptions(opts, &params_));
     PetscCall(opts.End());
+    for (const char *name : kPhysicalOptions) {
+      PetscBool given;
+      PetscCall(PetscOptionsHasName(nullptr, nullptr, name, &given));
+      if (given) physical_given_ += std::string(physical_given_.empty() ? "" : ", ") + name;
+    }
     PetscCheck(blocks_ <= steps_, ctx.comm, PETSC_ERR_ARG_OUTOFRANGE,
                "-blocks %" PetscInt_FMT " exceeds -steps %" PetscInt_FMT ": give at least one step per block", blocks_,
                steps_);
@@ -75,6 +85,10 @@ class BenchLbmScene : public Scene {
     lbm::LatticeFluid lf;
     const PetscInt n[3] = {n_, n_, n_};
     const bool periodic[3] = {true, true, true};
+    PetscCheck(physical_given_.empty(), ctx.comm, PETSC_ERR_ARG_WRONG,
+               "bench-lbm measures the kernel's node updates per second, which no physical unit changes: it takes no "
+               "SI inputs (%s given); drop them (the box size is -n, the fluid -lbm_tau)",
+               physical_given_.c_str());
     params_.check_interval = 0;
     {
       ScopedTimer t(ctx.timers, Module::Setup);
@@ -136,6 +150,10 @@ class BenchLbmScene : public Scene {
   }
 
  private:
+  // The other scenes' SI inputs (scenes/physical_inputs.h), refused here.
+  static constexpr const char *kPhysicalOptions[] = {"-fluid_viscosity_pa_s", "-fluid_density_kg_m3", "-diameter_m",
+                                                     "-velocity_m_s", "-pressure_gradient_pa_m"};
+  std::string physical_given_;
   PetscInt n_ = 64, steps_ = 60, blocks_ = 6;
   double triad_mb_ = 400.0;
   lbm::FluidParams params_;

@@ -10,7 +10,8 @@
 // and contact law, no fluid: E_static), and the saturated run. python/lbfe/consolidation.py then
 // fits E_b (and K) to the settlement, and predicts it with no fitting from K and E_static.
 // Lattice units (dx = dt = rho_f = 1); the physics is set by dimensionless groups: the porosity,
-// sigma0/E_f, the fibres' modulus against the fluid's bulk modulus (-compressibility), rho_s/rho_f.
+// sigma0/E_f, the fibres' modulus against the fluid's bulk modulus (-compressibility), rho_s/rho_f;
+// or a felt in SI, from which the scene derives them (scenes/compression_units.h).
 #include <cmath>
 #include <fstream>
 
@@ -34,6 +35,7 @@
 #include "lbm/lattice_state.h"
 #include "scenes/compression_column.h"
 #include "scenes/compression_plate.h"
+#include "scenes/compression_units.h"
 #include "scenes/scene.h"
 
 namespace lbfe {
@@ -119,8 +121,9 @@ class CompressionScene : public Scene {
   PetscReal gamma_ = 0.5, stiffness_damping_ = 0.0, dry_damping_ = 0.005, tangent_scale_ = 4.0;
   PetscInt dry_max_steps_ = 20000, tangent_interval_ = 1, integrator_choice_ = 0;
   PetscBool implicit_ = PETSC_TRUE, predictor_ = PETSC_TRUE;
-  PetscReal felt_d_ = 0, felt_E_ = 0, felt_mu_ = 0;
-  PetscInt plate_ = 0;  // scenes::PlateMode: none, permeable, impermeable
+  scenes::FeltInputs felt_;         // SI inputs (none: lattice units)
+  scenes::FeltScales felt_scales_;  // with them, what maps the run onto the felt
+  PetscInt plate_ = 0;              // scenes::PlateMode: none, permeable, impermeable
   PetscReal plate_mass_ = 1.0;
   lbm::FluidParams fluid_;
   coupling::CouplingParameters coupling_;
@@ -204,10 +207,7 @@ PetscErrorCode CompressionScene::ReadOptions(RunContext &ctx) {
                       "implicit one)",
                       &stiffness_damping_, 0));
   damping_given_ = opts.WasSet("-rayleigh_stiffness");
-  PetscCall(
-      opts.Real("-felt_diameter_m", "a physical felt's fibre diameter (m), for figures in SI (0: none)", &felt_d_, 0));
-  PetscCall(opts.Real("-felt_modulus_pa", "its fibres' Young's modulus (Pa)", &felt_E_, 0));
-  PetscCall(opts.Real("-felt_viscosity_pa_s", "its fluid's dynamic viscosity (Pa s)", &felt_mu_, 0));
+  PetscCall(scenes::ReadFeltInputs(opts, &felt_));  // SI inputs (a felt): scenes/compression_units.h
   PetscCall(lbm::ReadFluidOptions(opts, &fluid_));
   PetscCall(lbm::ReadSteadyOptions(opts, &steady_));
   PetscCall(coupling::ReadCouplingOptions(opts, &coupling_));
@@ -279,7 +279,12 @@ PetscErrorCode CompressionScene::Run(RunContext &ctx) {
     ctx.checkpoint.Enable();
     PetscCall(ctx.checkpoint.Begin());
   }
+  // SI inputs: the groups the run keeps, then the scales of the stiffness it chooses.
+  scenes::FeltGroups groups{load_, preload_, density_ratio_};
+  PetscCall(scenes::DeriveFeltGroups(ctx, felt_, &groups));
+  load_ = groups.load, preload_ = groups.preload, density_ratio_ = groups.density_ratio;
   PetscCall(ChooseStiffness(ctx));
+  PetscCall(scenes::DeriveFeltScales(ctx, felt_, geom_.d, E_, mu_, fluid_.rho0, &felt_scales_));
   // The contact law's stress scale: one crossing's load over one element's area, under the preload
   // if there is one (so that the law stays the same whatever load increment follows), else the load.
   const double length = coupling_.l_fea,
@@ -329,6 +334,7 @@ PetscErrorCode CompressionScene::Run(RunContext &ctx) {
              "poroelastic theory needs << 1; lower -compressibility (now %g)",
              m_static_, m_static_ * 3 / fluid_.rho0, compressibility_);
   if (fluid_mode_ == 1) {
+    PetscCall(ReportSI(ctx, nlohmann::json::object()));
     PetscCall(VecDestroy(&preload_u_));
     PetscCall(ctx.CheckOptionsUsed());
     PetscFunctionReturn(0);
@@ -916,16 +922,27 @@ PetscErrorCode CompressionScene::LoadLoop(CheckpointReader &r) {
   PetscFunctionReturn(0);
 }
 
-// Given a physical felt (fibre diameter, E_f, fluid viscosity), the figures in SI.
+// With SI inputs (a felt), the figures in SI: E_static (and, after the saturated run, E_b, E_avg,
+// K, c_v = K E_b / mu and the consolidation time) through the scales of scenes/compression_units.h.
+// `figures`: consolidation.py's (empty after the dry run alone).
 PetscErrorCode CompressionScene::ReportSI(RunContext &ctx, const nlohmann::json &figures) {
   PetscFunctionBeginUser;
-  if (felt_d_ <= 0 || felt_E_ <= 0 || felt_mu_ <= 0) PetscFunctionReturn(0);
-  const double eb = figures.value("eb", 0.0) / E_ * felt_E_, K = k_ / (geom_.d * geom_.d) * felt_d_ * felt_d_;
-  const double H = geom_.Height() / geom_.d * felt_d_, cv = K * eb / felt_mu_;
-  ctx.summary.Figure("eb_pa", eb);
-  ctx.summary.Figure("k_m2", K);
-  ctx.summary.Figure("cv_m2_s", cv);
-  ctx.summary.Figure("consolidation_time_s", H * H / cv);
+  if (!felt_.Given()) PetscFunctionReturn(0);
+  const double to_pa = felt_.modulus / E_, d2 = felt_.diameter * felt_.diameter;
+  ctx.summary.Figure("estatic_pa", m_static_ * to_pa);
+  PetscCall(PetscPrintf(ctx.comm, "compression: felt E_static = %.6g Pa", m_static_ * to_pa));
+  if (figures.contains("eb") && figures["eb"].is_number() && k_ > 0) {
+    const double eb = figures["eb"].get<double>() * to_pa, K = k_ / (geom_.d * geom_.d) * d2;
+    const double cv = K * eb / felt_.viscosity, T = figures.value("consolidation_time", 0.0) * felt_scales_.units.dt;
+    ctx.summary.Figure("eb_pa", eb);
+    ctx.summary.Figure("eavg_pa", figures.value("eavg", 0.0) * to_pa);
+    ctx.summary.Figure("k_m2", K);
+    ctx.summary.Figure("cv_m2_s", cv);
+    ctx.summary.Figure("consolidation_time_s", T);
+    PetscCall(PetscPrintf(ctx.comm, ", E_b = %.6g Pa, K = %.6g m^2, c_v = %.6g m^2/s, consolidation time %.6g s", eb, K,
+                          cv, T));
+  }
+  PetscCall(PetscPrintf(ctx.comm, "\n"));
   PetscFunctionReturn(0);
 }
 
