@@ -68,6 +68,7 @@ PetscErrorCode ReadCouplingOptions(OptionsBlock &opts, CouplingParameters *p) {
                         "neighbour along the surface normal)",
                         {"equilibrium", "extrapolated"}, &refill));
   p->refill = refill == 0 ? Refill::Equilibrium : Refill::Extrapolated;
+  PetscCall(ReadImpulseReleaseOptions(opts, &p->release));
   PetscFunctionReturn(0);
 }
 
@@ -76,6 +77,7 @@ PetscErrorCode LatticeCoupling::Setup(lbm::LatticeFluid &fluid, const std::array
   PetscFunctionBeginUser;
   fluid_ = &fluid;
   params_ = p;
+  release_.Setup(p.release);
   LatticeBox box;
   PetscInt start[3], size[3];
   fluid.Ownership(start, size);
@@ -167,6 +169,7 @@ PetscErrorCode LatticeCoupling::CollectLinkForces() {
     transfer_.SpreadMomentaGalilean(local_, s, fluid_->MovingLinkMassFluxes(), p0, &vertex_force_, &total_);
   else
     transfer_.SpreadMomenta(local_, s, p0, &vertex_force_, &total_);
+  if (release_.Enabled()) release_.Release(exchange_.LocalVertexIds(), &vertex_force_, &total_);
   ++collected_steps_;
   PetscFunctionReturn(0);
 }
@@ -241,9 +244,7 @@ PetscErrorCode LatticeCoupling::CoverFlipped() {
     PetscCall(fluid_->CoverNode(f.node, m));
     impulse.push_back({m[0], m[1], m[2]});
   }
-  SpreadNodeImpulses(local_, lattice_.Covered(), impulse, &vertex_force_);
-  for (const auto &x : impulse)
-    for (int a = 0; a < 3; ++a) total_[a] += x[a];
+  HandNodeImpulses(local_, exchange_.LocalVertexIds(), lattice_.Covered(), impulse, &release_, &vertex_force_, &total_);
   counters_.covered = static_cast<PetscInt>(lattice_.Covered().size());
   PetscFunctionReturn(0);
 }
@@ -289,9 +290,8 @@ PetscErrorCode LatticeCoupling::UncoverFlipped() {
     else
       impulse.push_back({-rho_bar[m] * us[m][0], -rho_bar[m] * us[m][1], -rho_bar[m] * us[m][2]});
   }
-  SpreadNodeImpulses(local_, lattice_.Uncovered(), impulse, &vertex_force_);
-  for (const auto &x : impulse)
-    for (int a = 0; a < 3; ++a) total_[a] += x[a];
+  HandNodeImpulses(local_, exchange_.LocalVertexIds(), lattice_.Uncovered(), impulse, &release_, &vertex_force_,
+                   &total_);
   counters_.uncovered = static_cast<PetscInt>(nodes.size());
   PetscFunctionReturn(0);
 }
@@ -343,6 +343,7 @@ void LatticeCoupling::SaveState(std::vector<double> *out) const {
   for (const Vec3 &f : vertex_force_) out->insert(out->end(), f.begin(), f.end());
   out->insert(out->end(), total_.begin(), total_.end());
   out->push_back((double)collected_steps_);
+  if (release_.Enabled()) release_.Save(out);
   const auto &order = transfer_.Order();
   out->push_back((double)order.size());
   out->insert(out->end(), order.begin(), order.end());
@@ -386,6 +387,7 @@ PetscErrorCode LatticeCoupling::RestoreState(const SourceSurface &mine, const st
     for (int a = 0; a < 3; ++a) total_[a] = in[pos + a];
     collected_steps_ = (PetscInt)in[pos + 3];
     pos += 4;
+    if (release_.Enabled() && !release_.Restore(in, &pos)) pos = in.size();  // malformed: not restored
     const size_t n = pos < in.size() ? (size_t)in[pos] : 0;
     same = pos + 1 + n <= in.size();
     if (same) {

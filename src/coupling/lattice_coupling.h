@@ -13,6 +13,7 @@
 #include <petscsys.h>
 
 #include "core/options.h"
+#include "coupling/impulse_release.h"
 #include "coupling/surface_exchange.h"
 #include "coupling/surface_lattice.h"
 #include "coupling/transfer.h"
@@ -39,10 +40,11 @@ struct CouplingParameters {
   double link_tolerance = SurfaceLattice::kDefaultLinkTolerance;
   MomentumExchange exchange = MomentumExchange::Standard;
   Refill refill = Refill::Equilibrium;
+  ImpulseReleaseParameters release;  // covered/uncovered nodes' momentum: at once, or over a crossing
 };
 
 // -coupling_l_fea, -coupling_lb_steps_per_fe, -coupling_max_motion, -coupling_halo,
-// -coupling_link_tolerance, -coupling_momentum_exchange, -coupling_refill.
+// -coupling_link_tolerance, -coupling_momentum_exchange, -coupling_refill, -coupling_impulse_release.
 PetscErrorCode ReadCouplingOptions(OptionsBlock &opts, CouplingParameters *p);
 
 struct CouplingCounters {
@@ -99,6 +101,8 @@ class LatticeCoupling {
   const SurfaceLattice &Lattice() const { return lattice_; }
   const TriangleSurface &LocalSurface() const { return local_; }
   const CouplingParameters &Parameters() const { return params_; }
+  // The covered/uncovered nodes' momentum held back for release (-coupling_impulse_release crossing).
+  const ImpulseRelease &Release() const { return release_; }
   // Seconds per stage since Setup, each the maximum over ranks; collective.
   PetscErrorCode StageSeconds(CouplingSeconds *out) const;
   // What a restart on the same ranks needs to continue bit for bit (coupling/coupling_state.h): the
@@ -149,6 +153,7 @@ class LatticeCoupling {
   std::vector<Vec3> previous_x_;
   CouplingCounters counters_;
   CouplingSeconds seconds_{};  // this rank; Place, Classify and Links are the lattice's own
+  ImpulseRelease release_;     // the covered/uncovered nodes' momentum, when released over a crossing
 };
 
 }  // namespace lbfe::coupling

@@ -9,7 +9,11 @@
 // The drag force itself (links plus covered and uncovered nodes, per step, averaged over the same
 // steps) gives force_ratio_to_fixed (reference 1), and its RMS fluctuation about that mean over the
 // moving run, relative to the mean, force_rms_fluctuation (link_force_rms_fluctuation: the links'
-// part alone, without the momentum of the nodes the sphere covers and uncovers).
+// part alone, without the momentum of the nodes the sphere covers and uncovers). With
+// -coupling_impulse_release crossing (coupling/impulse_release.h) that momentum reaches the sphere
+// over each node's crossing time instead: force_ratio_to_unreleased is the mean drag over the mean
+// of links + impulses paid at once (the same run's), impulse_release_error the momentum the release
+// has not accounted for, |deposited - released - pending| over the impulses' summed magnitude.
 // Inputs: lattice units (-u_target, -velocity, -lbm_tau), or SI (scenes/physical_inputs.h):
 // -diameter_m (dx = diameter_m / the built diameter), -fluid_viscosity_pa_s, -fluid_density_kg_m3,
 // -velocity_m_s (the relative superficial velocity) and -sphere_velocity_m_s vx,vy,vz; SI inputs add
@@ -103,6 +107,8 @@ class MovingSphereScene : public Scene {
     // The links' part alone (without the covered and uncovered nodes' momentum), relative to its mean.
     ctx.summary.Figure("link_force_rms_fluctuation", moving.link_force_rms / std::fabs(moving.link_force));
     ctx.summary.Figure("fluid_mass_change", moving.mass_change);
+    ctx.summary.Figure("force_ratio_to_unreleased", moving.force / moving.unreleased_force);
+    ctx.summary.Figure("impulse_release_error", moving.release_error);
     if (si_.Given()) {
       ctx.summary.Figure("drag_force_n", units_.Force(moving.force));
       ctx.summary.Figure("drag_force_fixed_n", units_.Force(fixed.force));
@@ -146,6 +152,8 @@ class MovingSphereScene : public Scene {
     double force_rms = 0;                       // RMS of the per-step drag about that mean
     double link_force = 0, link_force_rms = 0;  // the same for the links' part alone
     double mass_change = 0;                     // relative change of the fluid mass over the run
+    double unreleased_force = 0;                // mean of links + the nodes' impulses paid at once
+    double release_error = 0;                   // |deposited - released - pending| / sum |deposit|
   };
   // One cell run: sphere moving at V (fluid started at V), body force G along x; K from the
   // relative volume flux and the drag force averaged over `average` steps after `settle` steps.
@@ -156,6 +164,9 @@ class MovingSphereScene : public Scene {
     double sum = 0, mass0 = 0;
     std::vector<double> drag, links;
     coupling::Vec3 impulse{0, 0, 0};
+    // With the impulse release: the last Move's deposit (x), the sum of links + deposits paid at
+    // once over the averaged steps, and of the deposits' magnitudes.
+    double deposit = 0, unreleased_sum = 0, deposit_magnitude = 0;
     CellResult moving;
   };
   PetscErrorCode SaveLoop(CheckpointWriter &w) const {
@@ -168,12 +179,15 @@ class MovingSphereScene : public Scene {
     PetscCall(w.Array("scene", "drag", loop_.drag));
     PetscCall(w.Array("scene", "links", loop_.links));
     PetscCall(w.Array("scene", "impulse", {loop_.impulse[0], loop_.impulse[1], loop_.impulse[2]}));
-    PetscCall(w.Array("scene", "moving", {m.K, m.force, m.force_rms, m.link_force, m.link_force_rms, m.mass_change}));
+    PetscCall(w.Array("scene", "moving",
+                      {m.K, m.force, m.force_rms, m.link_force, m.link_force_rms, m.mass_change, m.unreleased_force,
+                       m.release_error}));
+    PetscCall(w.Array("scene", "release", {loop_.deposit, loop_.unreleased_sum, loop_.deposit_magnitude}));
     PetscFunctionReturn(0);
   }
   PetscErrorCode LoadLoop(CheckpointReader &r) {
     std::int64_t cell, step;
-    std::vector<double> impulse, m;
+    std::vector<double> impulse, m, release;
     PetscFunctionBeginUser;
     PetscCall(r.Int("scene", "cell", &cell));
     PetscCall(r.Int("scene", "step", &step));
@@ -183,13 +197,16 @@ class MovingSphereScene : public Scene {
     PetscCall(r.Array("scene", "links", &loop_.links));
     PetscCall(r.Array("scene", "impulse", &impulse));
     PetscCall(r.Array("scene", "moving", &m));
-    PetscCheck(impulse.size() == 3 && m.size() == 6, r.Comm(), PETSC_ERR_FILE_UNEXPECTED,
-               "checkpoint %s: /scene/impulse or /scene/moving has the wrong size; restart from previous.h5",
+    PetscCall(r.Array("scene", "release", &release));
+    PetscCheck(impulse.size() == 3 && m.size() == 8 && release.size() == 3, r.Comm(), PETSC_ERR_FILE_UNEXPECTED,
+               "checkpoint %s: /scene/impulse, /scene/moving or /scene/release has the wrong size; restart from "
+               "previous.h5",
                r.Path().c_str());
     loop_.cell = (PetscInt)cell;
     loop_.step = (PetscInt)step;
     loop_.impulse = {impulse[0], impulse[1], impulse[2]};
-    loop_.moving = {m[0], m[1], m[2], m[3], m[4], m[5]};
+    loop_.moving = {m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7]};
+    loop_.deposit = release[0], loop_.unreleased_sum = release[1], loop_.deposit_magnitude = release[2];
     PetscFunctionReturn(0);
   }
 
@@ -232,7 +249,7 @@ class MovingSphereScene : public Scene {
     lbm::LatticeCheckpoint fluid_state(lf);
     coupling::CouplingCheckpoint coupling_state(coupling, [&] { return mine(loop_.step); });
     const std::vector<Checkpointable *> parts = {&fluid_state, &coupling_state, &loop_state};
-    if (!resume) loop_ = Loop{cell, 0, 0.0, 0.0, {}, {}, {0, 0, 0}, loop_.moving};
+    if (!resume) loop_ = Loop{cell, 0, 0.0, 0.0, {}, {}, {0, 0, 0}, 0.0, 0.0, 0.0, loop_.moving};
     {
       ScopedTimer t(ctx.timers, Module::Setup);
       PetscCall(lf.Setup(ctx.comm, n, periodic, p));
@@ -256,15 +273,26 @@ class MovingSphereScene : public Scene {
         PetscCall(lf.Step());
       }
       ScopedTimer t(ctx.timers, Module::Coupling);
+      const double released0 = coupling.Release().Released()[0];
       PetscCall(coupling.CollectLinkForces());
       coupling::Vec3 F;
-      PetscCall(coupling.TotalForce(&F));  // this step's links and the last Move's nodes
-      if (s > settle) drag.push_back(F[0]);
-      if (s > settle) links.push_back(F[0] - impulse[0]);
+      PetscCall(coupling.TotalForce(&F));  // this step's links and the last Move's nodes (or their share)
       std::vector<PetscInt> ids;
       std::vector<coupling::Vec3> f;
       PetscCall(coupling.ReturnForces(&ids, &f));  // a prescribed motion: the forces are not used
+      const double deposited0 = coupling.Release().Deposited()[0];
       PetscCall(coupling.Move(mine(s)));
+      // This step's released share and this Move's deposit (x; zero without the release).
+      double shares[2] = {coupling.Release().Released()[0] - released0, coupling.Release().Deposited()[0] - deposited0};
+      if (coupling.Release().Enabled())
+        PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, shares, 2, MPI_DOUBLE, MPI_SUM, ctx.comm));
+      if (s > settle) {
+        drag.push_back(F[0]);
+        links.push_back(F[0] - impulse[0] - shares[0]);
+        loop_.unreleased_sum += F[0] - shares[0] + loop_.deposit;
+        loop_.deposit_magnitude += std::fabs(shares[1]);
+      }
+      loop_.deposit = shares[1];
       PetscCall(coupling.TotalForce(&impulse));  // the covered and uncovered nodes' part, for the next step
       PetscCall(progress.Update(s));
       loop_.step = s;
@@ -295,6 +323,18 @@ class MovingSphereScene : public Scene {
     };
     mean_rms(drag, &out->force, &out->force_rms);
     mean_rms(links, &out->link_force, &out->link_force_rms);
+    out->unreleased_force = loop_.unreleased_sum / (double)average;
+    PetscCall(ReleaseError(ctx, coupling.Release(), loop_.deposit_magnitude, &out->release_error));
+    PetscFunctionReturn(0);
+  }
+
+  // |deposited - released - pending| (x, all ranks, since the cell's start) over `magnitude`.
+  static PetscErrorCode ReleaseError(RunContext &ctx, const coupling::ImpulseRelease &release, double magnitude,
+                                     double *error) {
+    PetscFunctionBeginUser;
+    double r = release.Deposited()[0] - release.Released()[0] - release.Pending()[0];
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &r, 1, MPI_DOUBLE, MPI_SUM, ctx.comm));
+    *error = magnitude > 0 ? std::fabs(r) / magnitude : 0.0;
     PetscFunctionReturn(0);
   }
 

@@ -71,3 +71,17 @@ lbfe_add_validation(coupling_moving_sphere_full_scheme TIMEOUT 240
                          -coupling_momentum_exchange galilean -coupling_refill extrapolated -lbm_conserve_mass
                     CHECKS force_ratio_to_fixed~rel:0.01 drag_ratio_to_fixed~rel:0.01 fluid_mass_change=0:1e-8
                            link_force_rms_fluctuation<0.01)
+
+# The same full scheme with the covered and uncovered nodes' momentum released over each node's
+# crossing time (-coupling_impulse_release crossing, coupling/impulse_release.h: 1/V = 50 steps).
+# Measured: the per-step drag fluctuates by 0.0021 of its mean (2.52 without the release: what is
+# left is the links' own 0.0021), its mean is that of the same run's links + impulses paid at once
+# to 2.4e-12 (force_ratio_to_fixed 0.998586 either way), and deposited - released - pending is
+# 8e-15 of the impulses. With the half-way defaults the release takes 2.54 to 0.0134, the links'
+# 1.34 %, so the 1 % bound needs the full scheme. 7 s on the loaded 2-core VM (2.5 s CPU).
+lbfe_add_validation(coupling_moving_sphere_impulse_release TIMEOUT 240
+                    ARGS -scene moving-sphere ${CPL_SPHERE} -lbm_boundary interpolated
+                         -coupling_momentum_exchange galilean -coupling_refill extrapolated -lbm_conserve_mass
+                         -coupling_impulse_release crossing
+                    CHECKS force_rms_fluctuation<0.01 force_ratio_to_unreleased=1:0.01 force_ratio_to_fixed~rel:0.01
+                           impulse_release_error<1e-12)
