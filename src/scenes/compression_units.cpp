@@ -37,8 +37,9 @@ PetscErrorCode CheckComplete(MPI_Comm comm, const FeltInputs &in) {
     PetscCheck(
         n.value > 0, comm, PETSC_ERR_ARG_WRONG,
         "compression with physical (SI) inputs (%s given) needs %s > 0 too: a felt is -fibre_diameter_m "
-        "-youngs_modulus_pa -fluid_viscosity_pa_s -fluid_density_kg_m3 -solid_density_kg_m3 -preload_pa -load_pa "
-        "(with -poisson_ratio and the resolution -diameter_lu); or drop them all for the lattice-unit inputs",
+        "-youngs_modulus_pa -fluid_viscosity_pa_s -solid_density_kg_m3 -preload_pa -load_pa "
+        "(-fluid_density_kg_m3 1000 unless given; with -poisson_ratio and the resolution -diameter_lu); or drop them "
+        "all for the lattice-unit inputs",
         Join(in.si_given).c_str(), n.name);
   PetscCheck(in.preload_given, comm, PETSC_ERR_ARG_WRONG,
              "compression with physical (SI) inputs needs -preload_pa (the stress the dry felt carries before the load "
@@ -68,7 +69,8 @@ PetscErrorCode ReadFeltInputs(OptionsBlock &opts, FeltInputs *in) {
       ReadSI(opts, "-youngs_modulus_pa", "the felt's fibre Young's modulus E_f, Pa (SI inputs)", &in->modulus, in));
   PetscCall(
       ReadSI(opts, "-fluid_viscosity_pa_s", "its fluid's dynamic viscosity, Pa s (SI inputs)", &in->viscosity, in));
-  PetscCall(ReadSI(opts, "-fluid_density_kg_m3", "its fluid's density, kg/m^3 (SI inputs)", &in->fluid_density, in));
+  PetscCall(ReadSI(opts, "-fluid_density_kg_m3", "its fluid's density, kg/m^3 (SI inputs; default water's)",
+                   &in->fluid_density, in));
   PetscCall(ReadSI(opts, "-solid_density_kg_m3", "its fibres' density, kg/m^3 (SI inputs)", &in->fibre_density, in));
   PetscCall(ReadSI(opts, "-preload_pa",
                    "stress the dry felt carries at rest before the load increment, Pa (SI inputs; 0: none)",

@@ -27,7 +27,7 @@ struct FeltInputs {
   double diameter = 0;                               // -fibre_diameter_m, m
   double modulus = 0;                                // -youngs_modulus_pa, E_f, Pa
   double viscosity = 0;                              // -fluid_viscosity_pa_s, Pa s
-  double fluid_density = 0;                          // -fluid_density_kg_m3, kg/m^3
+  double fluid_density = 1000;                       // -fluid_density_kg_m3, kg/m^3
   double fibre_density = 0;                          // -solid_density_kg_m3, kg/m^3
   double preload = 0;                                // -preload_pa, Pa
   bool preload_given = false;                        // (0 is a value: no preload)
