@@ -4,6 +4,7 @@
 import json
 import os
 import shutil
+import struct
 import subprocess
 import sys
 import tempfile
@@ -373,3 +374,113 @@ def test_lattice_size_beyond_an_index_is_refused(run_lbfe, tmp_path, scene):
     s = summary(tmp_path / "out")
     assert s["status"] == "failed"
     assert "nodes along an axis: more than a lattice index holds (2147483647); lower -diameter_lu" in s["error"]
+
+
+_TO_BINARY = """import sys, gmsh
+gmsh.initialize()
+gmsh.option.setNumber("General.Terminal", 0)
+gmsh.open(sys.argv[1])
+gmsh.option.setNumber("Mesh.MshFileVersion", float(sys.argv[3]))
+gmsh.option.setNumber("Mesh.Binary", 1)
+gmsh.write(sys.argv[2])
+gmsh.finalize()
+"""
+
+
+def _binary_cube(path, version):
+    """cube.msh as gmsh writes it in binary MSH `version`; its bytes."""
+    subprocess.run([sys.executable, "-c", _TO_BINARY, CUBE, str(path), version], check=True)
+    return open(path, "rb").read()
+
+
+def _first_tet_node(data, version):
+    """The byte offset of the second node of the first tetrahedron in a binary MSH file, and its size."""
+    nodes = {1: 2, 2: 3, 4: 4, 15: 1}  # the element types gmsh writes for cube.msh
+    i = data.index(b"$Elements\n") + len(b"$Elements\n")
+    if version == "4.1":  # size_t header (blocks, elements, min, max); blocks (dim, entity, type, count)
+        i += 32
+        while True:
+            _, _, etype, n = struct.unpack_from("<3iQ", data, i)
+            i += 20
+            if etype == 4:
+                return i + 16, "<Q"
+            i += n * (1 + nodes[etype]) * 8
+    i = data.index(b"\n", i) + 1  # 2.2: the count line; blocks of int (type, count, tags)
+    while True:
+        etype, n, ntags = struct.unpack_from("<3i", data, i)
+        i += 12
+        if etype == 4:
+            return i + 4 * (2 + ntags), "<i"
+        i += n * (1 + ntags + nodes[etype]) * 4
+
+
+@pytest.mark.parametrize("version", ["4.1", "2.2"])
+def test_binary_mesh_is_checked_before_petsc_reads_it(run_lbfe, tmp_path, version):
+    # What the check passes, PETSc reads: the binary cube runs the patch test.
+    data = _binary_cube(tmp_path / "cube.msh", version)
+    p = run_lbfe("-scene", "patch", "-mesh", "cube.msh", "-output", "ok", np=2, timeout=60)
+    assert p.returncode == 0, p.stdout
+    assert summary(tmp_path / "ok")["figures"]["max_strain_error"] < 1e-9
+    # Was: PETSc's reader indexed its node map with the missing tag (a crash, summary.json "running").
+    at, fmt = _first_tet_node(data, version)
+    bad = bytearray(data)
+    struct.pack_into(fmt, bad, at, 999999)
+    (tmp_path / "badnode.msh").write_bytes(bytes(bad))
+    cases = {"badnode.msh": "names node 999999, which the $Nodes section does not define"}
+    (tmp_path / "cut.msh").write_bytes(data[: len(data) // 2])
+    (tmp_path / "noend.msh").write_bytes(data.replace(b"$EndElements\n", b""))
+    cases.update({"cut.msh": "is truncated", "noend.msh": "is truncated"})
+    for name, message in cases.items():
+        p = run_lbfe("-scene", "patch", "-mesh", name, "-output", name + ".out", np=2, timeout=60)
+        assert p.returncode != 0
+        assert message in p.stdout and f"{name}'" in p.stdout, p.stdout
+        s = summary(tmp_path / (name + ".out"))
+        assert s["status"] == "failed" and message in s["error"], name
+
+
+def test_ascii_mesh_without_its_end_of_elements_fails_on_two_ranks(run_lbfe, tmp_path):
+    (tmp_path / "noend.msh").write_text(open(CUBE).read().replace("$EndElements\n", ""))
+    p = run_lbfe("-scene", "patch", "-mesh", "noend.msh", "-output", "out", np=2, timeout=60)
+    assert p.returncode != 0
+    assert "mesh file 'noend.msh' is truncated" in p.stdout, p.stdout
+    assert summary(tmp_path / "out")["status"] == "failed"
+
+
+# The column of test_checkpoint_compression.py with its pre-runs' results given, 5 FE steps: the
+# saturated run starts at once, with the explicit FE step (-fe_integrator auto).
+QUICK_COLUMN = ["-scene", "compression", "-layers", "2", "-run_time", "0.01", "-preload", "0", "-permeability",
+                "0.053", "-static_modulus", "0.027"]
+
+
+def test_implicit_contact_options_with_the_explicit_step_are_reported(run_lbfe, tmp_path):
+    p = run_lbfe(*QUICK_COLUMN, "-contact_predictor", "false", "-contact_tangent_scale", "8", "-output", "out",
+                 timeout=120)
+    assert p.returncode == 0, p.stdout[-3000:]
+    s = summary(tmp_path / "out")
+    assert s["derived"]["fe_integrator"] == "explicit"
+    predictor = "-contact_predictor false given -> used: ignored with the explicit step, use -fe_integrator implicit"
+    scale = ("-contact_tangent_scale 8.0 given -> used: ignored with the explicit step (the dry relaxation's "
+             "contact uses it), use -fe_integrator implicit")
+    assert "lbfe: warning: " + predictor in p.stdout
+    assert predictor in s["warnings"] and scale in s["warnings"]
+    assert not [w for w in s["warnings"] if "-contact_implicit" in w or "-contact_tangent_interval" in w]
+
+
+def test_petsc_reader_failure_on_rank_zero_aborts_recorded(run_lbfe, tmp_path):
+    # A boundary triangle whose nodes are no face of any tetrahedron passes the file check (it reads
+    # no topology); PETSc's reader raises it on rank 0 alone, inside its collective calls. Was: a
+    # hang. Now rank 0 records the error in summary.json and aborts the job.
+    lines, nodes, tets = read_msh41(CUBE)
+    i = lines.index("$Elements") + 2
+    while int(lines[i].split()[2]) != 2:  # to the first triangle block
+        i += 1 + int(lines[i].split()[3])
+    tag, a, b, _ = lines[i + 1].split()
+    around_a = {t for _, nd in tets if int(a) in nd for t in nd}
+    far = next(t for t in nodes if t not in around_a)  # so no tetrahedron has a, b and far
+    lines[i + 1] = f"{tag} {a} {b} {far}"
+    (tmp_path / "facet.msh").write_text("\n".join(lines))
+    p = run_lbfe("-scene", "patch", "-mesh", "facet.msh", "-output", "out", np=2, timeout=60)
+    assert p.returncode != 0
+    assert "Could not determine Plex facet" in p.stdout and "aborting all 2 ranks" in p.stdout, p.stdout[-3000:]
+    s = summary(tmp_path / "out")
+    assert s["status"] == "failed" and "PETSc's gmsh reader failed on mesh file 'facet.msh'" in s["error"]
