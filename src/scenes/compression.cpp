@@ -1037,6 +1037,8 @@ PetscErrorCode CompressionScene::ReportSI(RunContext &ctx, const nlohmann::json 
     ctx.summary.Figure("consolidation_time_s", T);
     PetscCall(PetscPrintf(ctx.comm, ", E_b = %.6g Pa, K = %.6g m^2, c_v = %.6g m^2/s, consolidation time %.6g s", eb, K,
                           cv, T));
+    PetscCall(scenes::ReportFeltRegime(ctx, felt_scales_, fluid_.rho0 * geom_.d * geom_.d / mu_,
+                                       figures.value("consolidation_time", 0.0), geom_.layers));
   }
   PetscCall(PetscPrintf(ctx.comm, "\n"));
   PetscFunctionReturn(0);

@@ -140,4 +140,26 @@ PetscErrorCode DeriveFeltScales(RunContext &ctx, const FeltInputs &in, double d_
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode ReportFeltRegime(RunContext &ctx, const FeltScales &scales, double viscous_lu, double consolidation_lu,
+                                PetscInt layers) {
+  PetscFunctionBeginUser;
+  if (consolidation_lu <= 0) PetscFunctionReturn(0);
+  const double run = viscous_lu / consolidation_lu, felt = run * scales.pi_felt / scales.pi_lattice;
+  const double taller = std::sqrt(scales.pi_felt / scales.pi_lattice);
+  ctx.summary.Figure("viscous_over_consolidation_time", run);
+  ctx.summary.Figure("felt_viscous_over_consolidation_time", felt);
+  PetscCall(PetscPrintf(ctx.comm,
+                        "\n  viscous time rho d^2/mu over the consolidation time: %.3g in the run, %.3g for the felt",
+                        run, felt));
+  if (felt > 0.1)
+    PetscCall(
+        PetscPrintf(ctx.comm,
+                    "\nNOTE: the felt's own column of %" PetscInt_FMT
+                    " layers would consolidate before the flow in its pores is viscous (ratio %.3g), outside the "
+                    "inertia-free regime the run resolves; the run's figures are those of a felt column %.3g times "
+                    "taller (about %.0f layers: T grows as H^2), whose ratio is the run's",
+                    layers, felt, taller, taller * (double)layers));
+  PetscFunctionReturn(0);
+}
+
 }  // namespace lbfe::scenes

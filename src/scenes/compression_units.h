@@ -65,4 +65,12 @@ PetscErrorCode DeriveFeltGroups(RunContext &ctx, const FeltInputs &in, FeltGroup
 PetscErrorCode DeriveFeltScales(RunContext &ctx, const FeltInputs &in, double d_lu, double E_lu, double mu_lu,
                                 double rho0, FeltScales *scales);
 
+// After the saturated run: the viscous time over a fibre (rho d^2/mu; `viscous_lu` in LB steps)
+// over the consolidation time T (`consolidation_lu`), the run's and the felt's (the run's times
+// Pi_felt/Pi_lu), as figures viscous_over_consolidation_time and felt_viscous_over_consolidation_time;
+// a note when the felt's is not small: its own column of `layers` consolidates before its pores'
+// flow is viscous, and the run stands for a felt column sqrt(Pi_felt/Pi_lu) times taller (T ~ H^2).
+PetscErrorCode ReportFeltRegime(RunContext &ctx, const FeltScales &scales, double viscous_lu, double consolidation_lu,
+                                PetscInt layers);
+
 }  // namespace lbfe::scenes
