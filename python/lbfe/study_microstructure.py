@@ -161,8 +161,9 @@ def law_options(porosity: float, d: float, a: argparse.Namespace) -> Dict[str, s
     sigma = (SCENE_SIGMA * SCENE_L_FEA if a.contact_sigma_lu is None else a.contact_sigma_lu) * scale
     out = {"contact_amplitude": _fmt(contact_amplitude_for(porosity, d, d_ref, l_fea, SCENE_L_FEA))}
     if custom or scale != 1.0:
-        out.update({"coupling_l_fea": _fmt(l_fea), "contact_sc": _fmt(sc / l_fea),
-                    "contact_sigma": _fmt(sigma / l_fea)})
+        out.update({"contact_sc": _fmt(sc / l_fea), "contact_sigma": _fmt(sigma / l_fea)})
+    if a.elements_across:
+        out["elements_across"] = _fmt(a.elements_across)  # the scene's element size d/N
     return out
 
 
@@ -649,8 +650,8 @@ def parser() -> argparse.ArgumentParser:
                    help=f"fibre-cell options (default '{FIBRE_CELL_OPTIONS}': at s = 2d, K/d^2 at d = 6 and 12 lu "
                         "differ by 2 %% with it, 26 %% with halfway bounce-back)")
     p.add_argument("-elements_across", type=float, default=0,
-                   help="compression: FE element size d/N (-coupling_l_fea) at every diameter (default 0: the scene's "
-                        "2 lu); the contact law is then given in lattice units")
+                   help="compression: FE element size d/N (the scene's -elements_across) at every diameter (default "
+                        "0: the scene's 2 lu); the contact law is then given in lattice units")
     p.add_argument("-contact_sc_lu", type=float, help="compression: the contact onset gap s_c in lattice units "
                                                       "(default the scene's 0.05 lu at l_fea = 2)")
     p.add_argument("-contact_sigma_lu", type=float, help="compression: the contact decay length sigma in lattice units "

@@ -87,6 +87,7 @@ class CompressionScene : public Scene {
 
  private:
   PetscErrorCode ChooseStiffness(RunContext &ctx);
+  PetscErrorCode ChooseElementSize(RunContext &ctx);
   PetscErrorCode ContactSetupFor(bool wet, contact::ContactSetup *setup) const;
   PetscErrorCode DryRun(RunContext &ctx, fem::ElasticSolid &solid, fem::SolidSurface &surface);
   PetscErrorCode ReportDryStrain(RunContext &ctx, const std::vector<double> &uz);
@@ -120,7 +121,10 @@ class CompressionScene : public Scene {
   PetscInt dry_max_steps_ = 20000, tangent_interval_ = 1, integrator_choice_ = 0;
   PetscBool implicit_ = PETSC_TRUE, predictor_ = PETSC_TRUE;
   PetscReal felt_d_ = 0, felt_E_ = 0, felt_mu_ = 0;
-  PetscInt plate_ = 0;  // scenes::PlateMode: none, permeable, impermeable
+  PetscInt plate_ = 0;              // scenes::PlateMode: none, permeable, impermeable
+  PetscReal elements_across_ = 0;   // FE elements across a fibre (0: d / -coupling_l_fea)
+  PetscReal probe_spacing_ = 0.25;  // contact probes' spacing over the element size
+  bool l_fea_given_ = false;        // -coupling_l_fea given
   PetscReal plate_mass_ = 1.0;
   lbm::FluidParams fluid_;
   coupling::CouplingParameters coupling_;
@@ -211,6 +215,11 @@ PetscErrorCode CompressionScene::ReadOptions(RunContext &ctx) {
   PetscCall(lbm::ReadFluidOptions(opts, &fluid_));
   PetscCall(lbm::ReadSteadyOptions(opts, &steady_));
   PetscCall(coupling::ReadCouplingOptions(opts, &coupling_));
+  l_fea_given_ = opts.WasSet("-coupling_l_fea");
+  PetscCall(opts.Real("-elements_across",
+                      "FE elements across a fibre, element size d/N (0: d/-coupling_l_fea, 4 at the default d = 8); "
+                      "the saturated run's coupling needs d/N of 1 to 3 lattice spacings",
+                      &elements_across_, 0));
   PetscCall(coupling::ReadPartitioner(opts, &partitioner_));
   // The contact law in units of its scales (the element size, and the load of one crossing over
   // one element's area); Run scales it once the geometry and the load are known.
@@ -220,6 +229,10 @@ PetscErrorCode CompressionScene::ReadOptions(RunContext &ctx) {
   scales.default_sigma = 0.005;
   scales.default_amplitude = 0.5;
   PetscCall(contact::ReadContactLaw(opts, scales, &law_));
+  PetscCall(opts.Real("-contact_probe_spacing",
+                      "largest spacing of the contact probes on the fibre surface, in units of the FE element size "
+                      "(0.25: half a lattice spacing at the default element size 2)",
+                      &probe_spacing_, 0, 1, true));
   PetscCall(opts.Bool("-contact_implicit",
                       "contact repulsion implicit in the FE step (its tangent in the operator); false: explicit, "
                       "stable only below the critical time step",
@@ -253,6 +266,22 @@ PetscErrorCode CompressionScene::ChooseStiffness(RunContext &ctx) {
   PetscFunctionReturn(0);
 }
 
+// The FE element size: d / -elements_across, or -coupling_l_fea (scenes::ColumnMeshFor). With
+// -elements_across the element size becomes the coupling's l_fea, the length the contact law is
+// scaled with and the probes' spacing unit, as -coupling_l_fea is without it.
+PetscErrorCode CompressionScene::ChooseElementSize(RunContext &ctx) {
+  scenes::ColumnMesh mesh;
+  PetscFunctionBeginUser;
+  PetscCheck(!(l_fea_given_ && elements_across_ > 0), ctx.comm, PETSC_ERR_ARG_INCOMP,
+             "-elements_across and -coupling_l_fea both set the FE element size; give only one of them");
+  PetscCall(scenes::ColumnMeshFor(ctx.comm, d_, elements_across_, coupling_.l_fea, fluid_mode_ == 0, &mesh));
+  coupling_.l_fea = mesh.element;
+  ctx.summary.Derived("elements_across", mesh.elements_across);
+  ctx.summary.Derived("element_size_lu", mesh.element);
+  ctx.summary.Derived("contact_probe_spacing_lu", probe_spacing_ * mesh.element);
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode CompressionScene::ContactSetupFor(bool wet, contact::ContactSetup *setup) const {
   PetscFunctionBeginUser;
   setup->law = law_;
@@ -263,8 +292,8 @@ PetscErrorCode CompressionScene::ContactSetupFor(bool wet, contact::ContactSetup
   }
   setup->planes = {contact::Plane{{0, 0, 1}, 0.0, {0, 0, 0}}};  // the bottom wall
   setup->period = {geom_.s, geom_.s, 0};
-  setup->probe_spacing = 0.5;  // half a lattice spacing
-  setup->depth = 0.5;          // lattice spacings of interpenetration still found
+  setup->probe_spacing = probe_spacing_ * coupling_.l_fea;  // the element size (ChooseElementSize)
+  setup->depth = 0.5;                                       // lattice spacings of interpenetration still found
   PetscFunctionReturn(0);
 }
 
@@ -280,6 +309,7 @@ PetscErrorCode CompressionScene::Run(RunContext &ctx) {
     PetscCall(ctx.checkpoint.Begin());
   }
   PetscCall(ChooseStiffness(ctx));
+  PetscCall(ChooseElementSize(ctx));
   // The contact law's stress scale: one crossing's load over one element's area, under the preload
   // if there is one (so that the law stays the same whatever load increment follows), else the load.
   const double length = coupling_.l_fea,

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "coupling/lattice_coupling.h"
+
 namespace lbfe::scenes {
 
 PetscErrorCode ColumnGeometryFor(MPI_Comm comm, geom::Arrangement a, double porosity, double d, PetscInt layers,
@@ -26,6 +28,36 @@ PetscErrorCode ColumnGeometryFor(MPI_Comm comm, geom::Arrangement a, double poro
   g->s = s;
   g->gap = gap;
   g->porosity = n;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ColumnMeshFor(MPI_Comm comm, double d, double elements_across, double l_fea, bool coupled,
+                             ColumnMesh *mesh) {
+  PetscFunctionBeginUser;
+  if (elements_across <= 0) {
+    mesh->element = l_fea;
+    mesh->elements_across = d / l_fea;
+    PetscFunctionReturn(0);
+  }
+  PetscCheck(elements_across >= 2, comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "-elements_across %g: linear tetrahedra need at least 2 across a fibre to bend it (Khan & Aidun use "
+             "10-12); give -elements_across >= 2",
+             elements_across);
+  mesh->element = d / elements_across;
+  mesh->elements_across = elements_across;
+  if (!coupled) PetscFunctionReturn(0);
+  // The band the coupling accepts around its element size (coupling/element_size.h).
+  const coupling::CouplingParameters built_for;
+  const double lo = built_for.l_fea * (1 - built_for.l_fea_tolerance),
+               hi = built_for.l_fea * (1 + built_for.l_fea_tolerance);
+  PetscCheck(
+      mesh->element >= lo && mesh->element <= hi, comm, PETSC_ERR_ARG_OUTOFRANGE,
+      "-elements_across %g at -diameter_lu %g makes FE elements of %.3g lattice spacings: the saturated run's "
+      "LB-FE coupling interpolates wall velocities and link forces linearly over each surface triangle and "
+      "needs triangles of %g to %g spacings (l_fea = %g within %g %%: coarser ones leave lattice nodes between "
+      "their nodes, finer ones get about one wall link per node or none); give -elements_across between %.3g and %.3g, "
+      "another -diameter_lu, or -fluid none",
+      elements_across, d, mesh->element, lo, hi, built_for.l_fea, 100 * built_for.l_fea_tolerance, d / hi, d / lo);
   PetscFunctionReturn(0);
 }
 

@@ -40,6 +40,26 @@ struct ColumnGeometry {
 PetscErrorCode ColumnGeometryFor(MPI_Comm comm, geom::Arrangement a, double porosity, double d, PetscInt layers,
                                  double gap, ColumnGeometry *g);
 
+// The FE element size of the column's fibres (lattice units) and the elements across a fibre.
+struct ColumnMesh {
+  double element = 2;          // h (lu)
+  double elements_across = 4;  // N = d / h
+};
+
+// h = d / elements_across when elements_across > 0 (at least 2: linear tetrahedra need two across a
+// fibre to bend it at all), else h = l_fea. A saturated column (`coupled`) hands the fibres' surface
+// triangles to the LB-FE coupling, which moves the lattice's wall links with the velocity
+// interpolated linearly over each triangle and spreads their forces back the same way; it is built
+// for triangles of l_fea = 2 lattice spacings and warns beyond +-50 % of that (coupling/
+// element_size.h). Triangles coarser than 3 spacings leave lattice nodes between surface nodes whose
+// wall the linear triangle cannot follow; finer than 1 spacing, a surface node gets about one wall
+// link or none (D3Q19 cuts a few links per lattice spacing squared of wall), so the fluid force on
+// the surface turns into node-to-node noise. A given -elements_across whose h falls outside [1, 3]
+// spacings is refused for a saturated run, naming the N that fit. The dry column has no coupling and
+// takes any N >= 2.
+PetscErrorCode ColumnMeshFor(MPI_Comm comm, double d, double elements_across, double l_fea, bool coupled,
+                             ColumnMesh *mesh);
+
 // Meshes the column (lbfe.meshes column, element size l_fea lattice spacings), loads it and applies
 // the symmetry conditions. `mesh` is the path to write it to.
 PetscErrorCode BuildColumnSolid(MPI_Comm comm, const ColumnGeometry &g, const fem::Material &material, double l_fea,

@@ -7,6 +7,7 @@ fibre-cells, 72 s wall on the shared 2-core VM under a load of ~10; the other te
 permeability pair (~30 s)."""
 
 import csv
+import json
 import math
 import os
 
@@ -185,10 +186,42 @@ def test_diameter_pair_modulus_within_five_percent_at_equal_elements_across(lbfe
     assert st.main(argv) == 0
     a = st.parser().parse_args(argv)
     runs = {r.name: r for r in st.plan_runs(a)}
-    assert runs["staggered_n0.607_d12_dry"].options["coupling_l_fea"] == "4"
+    assert runs["staggered_n0.607_d12_dry"].options["elements_across"] == "3"
+    assert "coupling_l_fea" not in runs["staggered_n0.607_d12_dry"].options
     assert runs["staggered_n0.607_d12_dry"].options["contact_sigma"] == "0.0025"  # 0.01 lu
     (pair,) = st.diameter_pairs(st.collect(runs.values(), str(tmp_path / "pair"), a))
     assert abs(pair["diff_estatic_over_ef"]) < 0.05, pair["diff_estatic_over_ef"]
+
+
+def _mesh_only(run_lbfe, tmp_path, name, *args):
+    """compression -fluid none with no preload and E_static given: it meshes the column and stops (~2 s)."""
+    out = tmp_path / name
+    p = run_lbfe("-scene", "compression", "-fluid", "none", "-preload", "0", "-static_modulus", "0.02",
+                 "-output", out, *args, timeout=120)
+    assert p.returncode == 0, p.stdout
+    with open(out / "summary.json") as f:
+        return json.load(f)["derived"]
+
+
+def test_elements_across_sets_the_mesh_and_the_probes(run_lbfe, tmp_path):
+    # The scene's -elements_across N: element size d/N, contact probes a quarter of it apart. The default
+    # is N = d / (-coupling_l_fea 2), so -elements_across 4 at d = 8 is the same mesh (the demo unchanged).
+    # More elements: the dofs grow between N^2 (the surface's nodes) and N^3 (the volume's); measured
+    # 10 854 -> 26 076 for N = 4 -> 6 at d = 8 (x 2.40; N^2 gives 2.25, N^3 3.38). The same N at 2d
+    # (s doubled too: n = 0.7 gives s = 21 and 42) is the same mesh scaled by 2: 26 076 dofs again. Cost:
+    # four meshings, 10-20 s each on the loaded VM (the gmsh subprocess; ~1 s CPU each).
+    default = _mesh_only(run_lbfe, tmp_path, "default")
+    assert (default["elements_across"], default["element_size_lu"]) == (4, 2)
+    assert default["contact_probe_spacing_lu"] == pytest.approx(0.5)
+    four = _mesh_only(run_lbfe, tmp_path, "n4", "-elements_across", "4")
+    assert four["fe_dofs"] == default["fe_dofs"]
+    six = _mesh_only(run_lbfe, tmp_path, "n6", "-elements_across", "6")
+    assert six["element_size_lu"] == pytest.approx(8 / 6)
+    assert six["contact_probe_spacing_lu"] == pytest.approx(8 / 24)
+    assert 1.5 ** 2 < six["fe_dofs"] / default["fe_dofs"] < 1.5 ** 3
+    double = _mesh_only(run_lbfe, tmp_path, "d16n6", "-diameter_lu", "16", "-elements_across", "6")
+    assert double["spacing_lu"] == 2 * six["spacing_lu"]
+    assert abs(double["fe_dofs"] / six["fe_dofs"] - 1) < 0.02
 
 
 def test_submit_writes_one_job_array_of_the_runs_not_done(tmp_path, capsys):
