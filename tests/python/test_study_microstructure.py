@@ -4,7 +4,7 @@ models, plus the driver's pieces (porosity refusal, skipping, power-law fit, job
 
 Cost: the reduced study is 4 dry compressions (each two relaxations: the preload, then the increment) + 4
 fibre-cells, 72 s wall on the shared 2-core VM under a load of ~10; the other tests are instant but the
-permeability pair (~30 s)."""
+permeability pair (~30 s), the modulus pair (~150 s) and the element-size meshes (~60 s, load ~17)."""
 
 import csv
 import json
@@ -175,20 +175,25 @@ def test_diameter_pair_permeability_within_three_percent(lbfe_exe, tmp_path):
 
 def test_diameter_pair_modulus_within_five_percent_at_equal_elements_across(lbfe_exe, tmp_path):
     # Issue 12 item 4, the modulus half: staggered, s = 2d (n = 0.6073), d = 6 and 12 lu, the contact law
-    # in lattice (physical) units (s_c = 0.05, sigma = 0.01 lu, the same amplitude A), the same preload and
-    # increment, and the FE mesh at three elements across both fibres (l_fea = 2 and 4 lu). Measured:
-    # E_static/E_f 0.03424 -> 0.03313 (-3.2 %). At the scene's fixed l_fea = 2 lu (3 and 6 elements across)
-    # the pair differs by -26.7 %, all but the 3 % from the mesh: docs/microstructure.md. So this pair checks
-    # that the contact law's fixed lengths (and the probes' fixed 0.5 lu spacing) do not break the
-    # diameter independence of the tangent modulus. Cost: ~130 s wall on the loaded VM (~25 s quiet).
+    # in lattice (physical) units (s_c = 0.05 lu, sigma = 0.002 lu, the same amplitude A), the same preload
+    # and increment, the FE mesh at three elements across both fibres (-elements_across 3: 2 and 4 lu) and
+    # the contact probes a quarter element apart (0.5 and 1 lu). Measured: E_static/E_f 0.04191 -> 0.04290
+    # (+2.4 %). With the scene's sigma = 0.01 lu the pair differs by +9.8 % (0.03424 -> 0.03761): the
+    # penalty's tangent compliance (sigma/d) ln(1 + sigma0/sigma_p), a fixed length, is half as large a
+    # strain at 2d; at the scene's fixed l_fea = 2 lu (3 and 6 elements across) by -26.7 %, the mesh
+    # (docs/microstructure.md). So this pair checks that a contact law in physical units whose decay length
+    # is small against the crossings' approach keeps the tangent modulus independent of the diameter, and
+    # fails if the law's fixed lengths come to dominate. Cost: ~150 s wall on the loaded VM (two dry
+    # columns of 3 672 dofs, two relaxations each).
     argv = ["-dir", str(tmp_path / "pair"), "-lbfe", lbfe_exe, "-diameters", "6,12", "-elements_across", "3",
-            "-porosities", "0.6073", "-arrangements", "staggered", "-flows", "", "-timeout", "600", "-no-plots"]
+            "-contact_sigma_lu", "0.002", "-porosities", "0.6073", "-arrangements", "staggered", "-flows", "",
+            "-timeout", "600", "-no-plots"]
     assert st.main(argv) == 0
     a = st.parser().parse_args(argv)
     runs = {r.name: r for r in st.plan_runs(a)}
     assert runs["staggered_n0.607_d12_dry"].options["elements_across"] == "3"
     assert "coupling_l_fea" not in runs["staggered_n0.607_d12_dry"].options
-    assert runs["staggered_n0.607_d12_dry"].options["contact_sigma"] == "0.0025"  # 0.01 lu
+    assert runs["staggered_n0.607_d12_dry"].options["contact_sigma"] == "0.0005"  # 0.002 lu at h = 4
     (pair,) = st.diameter_pairs(st.collect(runs.values(), str(tmp_path / "pair"), a))
     assert abs(pair["diff_estatic_over_ef"]) < 0.05, pair["diff_estatic_over_ef"]
 
