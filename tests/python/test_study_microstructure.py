@@ -4,7 +4,7 @@ models, plus the driver's pieces (porosity refusal, skipping, power-law fit, job
 
 Cost: the reduced study is 4 dry compressions (each two relaxations: the preload, then the increment) + 4
 fibre-cells, 72 s wall on the shared 2-core VM under a load of ~10; the other tests are instant but the
-permeability pair (~30 s), the modulus pair (~150 s) and the element-size meshes (~60 s, load ~17)."""
+permeability pair (~30 s), the modulus pair (75-150 s) and the element-size meshes (12-60 s)."""
 
 import csv
 import json
@@ -183,7 +183,7 @@ def test_diameter_pair_modulus_within_five_percent_at_equal_elements_across(lbfe
     # strain at 2d; at the scene's fixed l_fea = 2 lu (3 and 6 elements across) by -26.7 %, the mesh
     # (docs/microstructure.md). So this pair checks that a contact law in physical units whose decay length
     # is small against the crossings' approach keeps the tangent modulus independent of the diameter, and
-    # fails if the law's fixed lengths come to dominate. Cost: ~150 s wall on the loaded VM (two dry
+    # fails if the law's fixed lengths come to dominate. Cost: 75-150 s wall on the loaded VM (two dry
     # columns of 3 672 dofs, two relaxations each).
     argv = ["-dir", str(tmp_path / "pair"), "-lbfe", lbfe_exe, "-diameters", "6,12", "-elements_across", "3",
             "-contact_sigma_lu", "0.002", "-porosities", "0.6073", "-arrangements", "staggered", "-flows", "",
