@@ -4,9 +4,10 @@ models, plus the driver's pieces (porosity refusal, skipping, power-law fit, job
 
 Cost: the reduced study is 4 dry compressions (each two relaxations: the preload, then the increment) + 4
 fibre-cells, 72 s wall on the shared 2-core VM under a load of ~10; the other tests are instant but the
-permeability pair (~30 s)."""
+permeability pair (~30 s), the modulus pair (75-150 s) and the element-size meshes (12-60 s)."""
 
 import csv
+import json
 import math
 import os
 
@@ -174,21 +175,58 @@ def test_diameter_pair_permeability_within_three_percent(lbfe_exe, tmp_path):
 
 def test_diameter_pair_modulus_within_five_percent_at_equal_elements_across(lbfe_exe, tmp_path):
     # Issue 12 item 4, the modulus half: staggered, s = 2d (n = 0.6073), d = 6 and 12 lu, the contact law
-    # in lattice (physical) units (s_c = 0.05, sigma = 0.01 lu, the same amplitude A), the same preload and
-    # increment, and the FE mesh at three elements across both fibres (l_fea = 2 and 4 lu). Measured:
-    # E_static/E_f 0.03424 -> 0.03313 (-3.2 %). At the scene's fixed l_fea = 2 lu (3 and 6 elements across)
-    # the pair differs by -26.7 %, all but the 3 % from the mesh: docs/microstructure.md. So this pair checks
-    # that the contact law's fixed lengths (and the probes' fixed 0.5 lu spacing) do not break the
-    # diameter independence of the tangent modulus. Cost: ~130 s wall on the loaded VM (~25 s quiet).
+    # in lattice (physical) units (s_c = 0.05 lu, sigma = 0.002 lu, the same amplitude A), the same preload
+    # and increment, the FE mesh at three elements across both fibres (-elements_across 3: 2 and 4 lu) and
+    # the contact probes a quarter element apart (0.5 and 1 lu). Measured: E_static/E_f 0.04191 -> 0.04290
+    # (+2.4 %). With the scene's sigma = 0.01 lu the pair differs by +9.8 % (0.03424 -> 0.03761): the
+    # penalty's tangent compliance (sigma/d) ln(1 + sigma0/sigma_p), a fixed length, is half as large a
+    # strain at 2d; at the scene's fixed l_fea = 2 lu (3 and 6 elements across) by -26.7 %, the mesh
+    # (docs/microstructure.md). So this pair checks that a contact law in physical units whose decay length
+    # is small against the crossings' approach keeps the tangent modulus independent of the diameter, and
+    # fails if the law's fixed lengths come to dominate. Cost: 75-150 s wall on the loaded VM (two dry
+    # columns of 3 672 dofs, two relaxations each).
     argv = ["-dir", str(tmp_path / "pair"), "-lbfe", lbfe_exe, "-diameters", "6,12", "-elements_across", "3",
-            "-porosities", "0.6073", "-arrangements", "staggered", "-flows", "", "-timeout", "600", "-no-plots"]
+            "-contact_sigma_lu", "0.002", "-porosities", "0.6073", "-arrangements", "staggered", "-flows", "",
+            "-timeout", "600", "-no-plots"]
     assert st.main(argv) == 0
     a = st.parser().parse_args(argv)
     runs = {r.name: r for r in st.plan_runs(a)}
-    assert runs["staggered_n0.607_d12_dry"].options["coupling_l_fea"] == "4"
-    assert runs["staggered_n0.607_d12_dry"].options["contact_sigma"] == "0.0025"  # 0.01 lu
+    assert runs["staggered_n0.607_d12_dry"].options["elements_across"] == "3"
+    assert "coupling_l_fea" not in runs["staggered_n0.607_d12_dry"].options
+    assert runs["staggered_n0.607_d12_dry"].options["contact_sigma"] == "0.0005"  # 0.002 lu at h = 4
     (pair,) = st.diameter_pairs(st.collect(runs.values(), str(tmp_path / "pair"), a))
     assert abs(pair["diff_estatic_over_ef"]) < 0.05, pair["diff_estatic_over_ef"]
+
+
+def _mesh_only(run_lbfe, tmp_path, name, *args):
+    """compression -fluid none with no preload and E_static given: it meshes the column and stops (~2 s)."""
+    out = tmp_path / name
+    p = run_lbfe("-scene", "compression", "-fluid", "none", "-preload", "0", "-static_modulus", "0.02",
+                 "-output", out, *args, timeout=120)
+    assert p.returncode == 0, p.stdout
+    with open(out / "summary.json") as f:
+        return json.load(f)["derived"]
+
+
+def test_elements_across_sets_the_mesh_and_the_probes(run_lbfe, tmp_path):
+    # The scene's -elements_across N: element size d/N, contact probes a quarter of it apart. The default
+    # is N = d / (-coupling_l_fea 2), so -elements_across 4 at d = 8 is the same mesh (the demo unchanged).
+    # More elements: the dofs grow between N^2 (the surface's nodes) and N^3 (the volume's); measured
+    # 10 854 -> 26 076 for N = 4 -> 6 at d = 8 (x 2.40; N^2 gives 2.25, N^3 3.38). The same N at 2d
+    # (s doubled too: n = 0.7 gives s = 21 and 42) is the same mesh scaled by 2: 26 076 dofs again. Cost:
+    # four meshings, 10-20 s each on the loaded VM (the gmsh subprocess; ~1 s CPU each).
+    default = _mesh_only(run_lbfe, tmp_path, "default")
+    assert (default["elements_across"], default["element_size_lu"]) == (4, 2)
+    assert default["contact_probe_spacing_lu"] == pytest.approx(0.5)
+    four = _mesh_only(run_lbfe, tmp_path, "n4", "-elements_across", "4")
+    assert four["fe_dofs"] == default["fe_dofs"]
+    six = _mesh_only(run_lbfe, tmp_path, "n6", "-elements_across", "6")
+    assert six["element_size_lu"] == pytest.approx(8 / 6)
+    assert six["contact_probe_spacing_lu"] == pytest.approx(8 / 24)
+    assert 1.5 ** 2 < six["fe_dofs"] / default["fe_dofs"] < 1.5 ** 3
+    double = _mesh_only(run_lbfe, tmp_path, "d16n6", "-diameter_lu", "16", "-elements_across", "6")
+    assert double["spacing_lu"] == 2 * six["spacing_lu"]
+    assert abs(double["fe_dofs"] / six["fe_dofs"] - 1) < 0.02
 
 
 def test_submit_writes_one_job_array_of_the_runs_not_done(tmp_path, capsys):
