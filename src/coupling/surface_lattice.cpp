@@ -343,6 +343,7 @@ PetscErrorCode SurfaceLattice::Place(const TriangleSurface &s, bool whole_bodies
     placed_body_ = s.body;
     placed_topology_ = s.topology;
   }
+  ForgetTriangleBounds();
   PetscFunctionReturn(0);
 }
 
@@ -382,7 +383,7 @@ bool SurfaceLattice::SameImages(const Vec3 &lo, const Vec3 &hi, const std::array
   return true;
 }
 
-bool SurfaceLattice::PlaceAgain(const TriangleSurface &s, bool *holds) {
+bool SurfaceLattice::PlaceAgain(const TriangleSurface &s, double motion, bool *holds) {
   const size_t nt = s.tri.size();
   if (placed_tri_.size() != nt || s.body.size() != nt || layout_.size() != placed_.size()) return false;
   // The same numbered connectivity needs no comparison (nor a range check: Place checked it).
@@ -396,6 +397,9 @@ bool SurfaceLattice::PlaceAgain(const TriangleSurface &s, bool *holds) {
   // is the layout's (every Update ends with the layout matching it). Positions, geometry and the
   // layout test in one pass.
   bool near_layout = true;
+  // Every vertex within kSlack of its layout position by the bound (Euclidean, so along every axis):
+  // the layout holds without a test.
+  const bool certain = bounds_ && LayoutBound(motion) < kSlack - kBoundMargin;
   const size_t np = placed_.size();
   for (size_t t = 0; t < nt; ++t) {
     const Vec3 &x0 = s.x[s.tri[t][0]], &x1 = s.x[s.tri[t][1]], &x2 = s.x[s.tri[t][2]];
@@ -411,7 +415,7 @@ bool SurfaceLattice::PlaceAgain(const TriangleSurface &s, bool *holds) {
         pl.p[2][a] = x2[a] + pl.shift[a];
       }
       SetGeometry(&pl);
-      near_layout = near_layout && WithinSlack(pl, layout_[i]);
+      near_layout = near_layout && (certain || WithinSlack(pl, layout_[i]));
     }
   }
   *holds = near_layout;
@@ -434,6 +438,13 @@ void SurfaceLattice::Geometry() {
   for (Placed &pl : placed_) SetGeometry(&pl);
 }
 
+double SurfaceLattice::LayoutDeviation() const {
+  double d2 = 0;
+  for (size_t t = 0; t < placed_.size(); ++t)
+    for (int k = 0; k < 3; ++k) d2 = std::max(d2, Distance2(placed_[t].p[k], layout_[t].p[k]));
+  return std::sqrt(d2);
+}
+
 bool SurfaceLattice::LayoutHolds() const {
   if (placed_.size() != layout_.size()) return false;
   for (size_t t = 0; t < placed_.size(); ++t) {
@@ -446,11 +457,16 @@ bool SurfaceLattice::LayoutHolds() const {
 void SurfaceLattice::Layout() {
   ++layout_builds_;
   layout_ = placed_;
+  // Dated before the Update's motion is added (a larger bound, never a wrong one).
+  layout_dev_ = 0;
+  layout_at_ = motion_total_;
   BinLayout();
   // Every link is collected and searched afresh: the triangles' references start here.
   tri_reference_.resize(placed_.size());
   for (size_t t = 0; t < placed_.size(); ++t) tri_reference_[t] = placed_[t].p;
   tri_drift_.assign(placed_.size(), 0.0);
+  // Exact at the current positions; dated before this Update's motion (a larger bound, never a wrong one).
+  tri_drift_at_.assign(placed_.size(), motion_total_);
   tri_reset_.assign(placed_.size(), 0);
   tri_fresh_.assign(placed_.size(), 1);
 }
@@ -528,10 +544,16 @@ void SurfaceLattice::BinLayout() {
 void SurfaceLattice::DriftFromReference() {
   const double tol2 = link_tolerance_ * link_tolerance_;
   for (size_t t = 0; t < placed_.size(); ++t) {
+    // Below the tolerance by the bound: not fresh, and its drift is computed only where it is read.
+    if (bounds_ && !tri_reset_[t] && DriftBound(t) <= link_tolerance_ - kBoundMargin) {
+      tri_fresh_[t] = 0;
+      continue;
+    }
     const auto &p = placed_[t].p;
     auto &ref = tri_reference_[t];
     double d2 = 0;
     for (int k = 0; k < 3; ++k) d2 = std::max(d2, Distance2(p[k], ref[k]));
+    ++drift_evaluations_;
     tri_fresh_[t] = tri_reset_[t] || d2 > tol2;
     if (tri_fresh_[t]) {
       ref = p;
@@ -539,7 +561,57 @@ void SurfaceLattice::DriftFromReference() {
       tri_reset_[t] = 0;
     }
     tri_drift_[t] = std::sqrt(d2);
+    tri_drift_at_[t] = motion_total_;
   }
+}
+
+double SurfaceLattice::ExactDrift(size_t t) {
+  // The same arithmetic as DriftFromReference (the same value, to the bit); never past the tolerance
+  // here: DriftFromReference re-referenced every triangle its bound could not keep below it.
+  const auto &p = placed_[t].p;
+  const auto &ref = tri_reference_[t];
+  double d2 = 0;
+  for (int k = 0; k < 3; ++k) d2 = std::max(d2, Distance2(p[k], ref[k]));
+  ++drift_evaluations_;
+  tri_drift_at_[t] = motion_total_;
+  return tri_drift_[t] = std::sqrt(d2);
+}
+
+void SurfaceLattice::ForgetTriangleBounds() {
+  const size_t n = placed_.size();
+  tri_drift_.resize(n, 0.0);
+  tri_drift_at_.assign(n, -PETSC_MAX_REAL);
+  sweep_clear_.assign(n, 0.0);
+  sweep_at_.assign(n, 0.0);
+}
+
+double SurfaceLattice::SweepClearance(const Placed &pl) const {
+  // Over the region nodes within kClearanceReach of the triangle's box (the others are farther): the
+  // larger of the distance to the triangle's plane and to its box, each at most the distance to the
+  // triangle.
+  const double reach = kClearanceReach;
+  const double nn = std::sqrt(pl.n[0] * pl.n[0] + pl.n[1] * pl.n[1] + pl.n[2] * pl.n[2]);
+  if (!(nn > 0)) return 0.0;  // degenerate: no plane bound, visited every Update
+  PetscInt lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = std::max<PetscInt>(0, static_cast<PetscInt>(CeilToInt(pl.lo[a] - reach - origin_[a] - 0.5)));
+    hi[a] = std::min<PetscInt>(dim_[a] - 1, static_cast<PetscInt>(FloorToInt(pl.hi[a] + reach - origin_[a] - 0.5)));
+    if (lo[a] > hi[a]) return reach;
+  }
+  double best = reach;
+  for (PetscInt z = lo[2]; z <= hi[2]; ++z)
+    for (PetscInt y = lo[1]; y <= hi[1]; ++y)
+      for (PetscInt x = lo[0]; x <= hi[0]; ++x) {
+        const Vec3 o = Position(x, y, z);
+        const double plane = std::fabs(pl.n[0] * o[0] + pl.n[1] * o[1] + pl.n[2] * o[2] - pl.d) / nn;
+        double box2 = 0;
+        for (int a = 0; a < 3; ++a) {
+          const double out = std::max({0.0, pl.lo[a] - o[a], o[a] - pl.hi[a]});
+          box2 += out * out;
+        }
+        best = std::min(best, std::max(plane, std::sqrt(box2)));
+      }
+  return best;
 }
 
 void SurfaceLattice::Gather(const PetscInt *nodes, int count, const Vec3 &lo, const Vec3 &hi,
@@ -940,7 +1012,9 @@ void SurfaceLattice::SelectLinksToEvaluate(bool keep) {
     // its triangle does has the triangle re-referenced at the next Update, so it is not re-tested
     // every time.
     if (on_winner && keep && !tri_fresh_[t]) {
-      if (tri_drift_[t] + set_.drift[l] <= link_tolerance_) continue;
+      // The bound decides most links without the triangle's drift; where it cannot, the drift does.
+      if (DriftBound(t) + set_.drift[l] <= link_tolerance_ - kBoundMargin) continue;
+      if (CurrentDrift(t) + set_.drift[l] <= link_tolerance_) continue;
       tri_reset_[t] = 1;
     }
     evaluated_.push_back(static_cast<PetscInt>(l));
@@ -979,7 +1053,7 @@ PetscErrorCode SurfaceLattice::SearchLink(size_t l, const Vec3 &llo, const Vec3 
   set_.winner[l] = crossings == 1 ? winner : -1;
   set_.margin[l] = crossings == 1 ? nearest - kClearanceFloor : -1.0;
   set_.motion[l] = motion_total_;
-  set_.drift[l] = keep && winner >= 0 ? tri_drift_[winner] : 0.0;  // winner -1: a seam link
+  set_.drift[l] = keep && winner >= 0 ? CurrentDrift(winner) : 0.0;  // winner -1: a seam link
   PetscFunctionReturn(0);
 }
 
@@ -1014,7 +1088,7 @@ PetscErrorCode SurfaceLattice::EvaluateLinks() {
       best.q = PETSC_MAX_REAL;
       if (TestCandidate(t, o, llo, lhi, &best, &clearance, true)) {
         best.q = std::min(1.0, std::max(kMinQ, best.q));
-        set_.drift[l] = keep ? tri_drift_[t] : 0.0;
+        set_.drift[l] = keep ? CurrentDrift(t) : 0.0;
         continue;
       }
     }
@@ -1105,8 +1179,17 @@ void SurfaceLattice::MarkSwept(double motion) {
   for (PetscInt r : swept_) near_[r] &= static_cast<uint8_t>(~4u);
   swept_.clear();
   // A margin for rounding in the box and plane tests (a wider band only re-classifies more).
-  const double reach = motion + 1e-6;
-  for (const Placed &pl : placed_) {
+  const double reach = motion + 1e-6, now = motion_total_ + motion;
+  for (size_t i = 0; i < placed_.size(); ++i) {
+    const Placed &pl = placed_[i];
+    // Every point of the triangle has moved at most now - sweep_at_ since its clearance was measured:
+    // still short of every node, it swept none (and none of the nodes it would mark can have flipped).
+    if (bounds_) {
+      if (now - sweep_at_[i] + 1e-6 < sweep_clear_[i]) continue;
+      sweep_clear_[i] = SweepClearance(pl);
+      sweep_at_[i] = now;
+    }
+    ++swept_triangles_;
     PetscInt lo[3], hi[3];
     bool empty = false;
     for (int a = 0; a < 3; ++a) {
@@ -1139,10 +1222,13 @@ PetscErrorCode SurfaceLattice::Update(const TriangleSurface &s, double motion) {
              "SurfaceLattice::Update: surface motion %g lattice spacings; allowed 0 to 0.5 per update", motion);
   double t0 = MPI_Wtime();
   bool holds = false;
-  if (!PlaceAgain(s, &holds)) {
+  if (!PlaceAgain(s, motion, &holds)) {
     PetscCall(Place(s, false));
     Geometry();
     holds = LayoutHolds();
+    // Placed indices may name other triangles than before: the layout's bound starts again here.
+    layout_dev_ = holds ? LayoutDeviation() : PETSC_MAX_REAL;
+    layout_at_ = motion_total_;
   }
   const bool relaid = !holds;
   if (relaid) Layout();
@@ -1223,6 +1309,7 @@ bool SurfaceLattice::RestoreKeptLayout(const std::vector<double> &in, size_t *po
     SetGeometry(&layout_[t]);
   }
   tri_drift_.assign(n, 0.0);
+  tri_drift_at_.assign(n, -PETSC_MAX_REAL);  // computed at the next Update
   tri_fresh_.assign(n, 0);
   ++layout_builds_;
   BinLayout();
@@ -1266,6 +1353,8 @@ PetscErrorCode SurfaceLattice::RestoreKept(const TriangleSurface &s, const std::
   if (*restored) {
     PetscCall(CollectLinks());
     *restored = RestoreKeptLinks(in, pos);
+    layout_dev_ = LayoutDeviation();  // the saved layout, measured at the restored motion_total_
+    layout_at_ = motion_total_;
   }
   if (!*restored) {  // a consistent fresh state for these triangles instead
     Layout();

@@ -147,6 +147,18 @@ class SurfaceLattice {
   // Links that crossed no triangle and took the nearest point of their body (a periodic seam).
   PetscInt SeamLinks() const { return seam_links_; }
   PetscInt ExactEvaluations() const { return exact_evaluations_; }
+  // Per-triangle bounds that let an Update skip a placed triangle (on by default): a triangle whose
+  // lower bound on the distance to every region node, minus the motion bounds given to Update since
+  // it was measured, is still positive cannot have swept a node and is not visited by the swept-node
+  // band; a triangle whose drift, plus those motion bounds since it was computed, is still below the
+  // link tolerance cannot have passed it and its drift is not computed again (it is computed exactly
+  // wherever a link's decision or record needs it). Either skip changes no result: the node states,
+  // flips, links, crossings and ReEvaluated() are those of `false` (every triangle every Update), to
+  // the bit; only the work differs. For tests.
+  void SetTriangleBounds(bool on) { bounds_ = on; }
+  // Placed triangles visited by the swept-node band, and exact triangle drifts computed, since Setup.
+  PetscInt SweptTriangles() const { return swept_triangles_; }
+  PetscInt DriftEvaluations() const { return drift_evaluations_; }
   // Whether the last Update changed the link list (which links, in which order), so that only the
   // link velocities need handing on when it did not.
   bool LinkListChanged() const { return link_list_changed_; }
@@ -203,8 +215,14 @@ class SurfaceLattice {
   void AxisImageRange(int a, double lo, double hi, PetscInt *mlo, PetscInt *mhi) const;
   // The fast form of Place + Geometry + LayoutHolds for the same triangles as the last Place, each
   // with the same periodic images: moves the placed triangles in place. False (nothing decided) when
-  // the triangles or an image changed; then *holds is whether the layout still covers them.
-  bool PlaceAgain(const TriangleSurface &s, bool *holds);
+  // the triangles or an image changed; then *holds is whether the layout still covers them. `motion`:
+  // the Update's; while the layout's bound (LayoutBound) says every vertex is within kSlack of its
+  // layout position, the per-triangle slack test is skipped.
+  bool PlaceAgain(const TriangleSurface &s, double motion, bool *holds);
+  // Upper bound on every placed vertex's distance from its layout position after `motion` more.
+  double LayoutBound(double motion) const { return layout_dev_ + (motion_total_ + motion - layout_at_); }
+  // The largest distance of a placed vertex from its layout position (the same sequence).
+  double LayoutDeviation() const;
   // Whether a box [lo, hi] has the image range m (ImageRange's mlo then mhi), mostly without dividing.
   bool SameImages(const Vec3 &lo, const Vec3 &hi, const std::array<PetscInt, 6> &m) const;
   // Bounding box, normal and plane offset of a placed triangle at its current position.
@@ -254,6 +272,15 @@ class SurfaceLattice {
   // tri_drift_ at the current positions; the triangles past the tolerance (or marked in tri_reset_)
   // take their current position as reference.
   void DriftFromReference();
+  // The drift of placed triangle t at the current positions, computed (ExactDrift) unless it was
+  // this Update; and an upper bound on it from the last computation and the motion since.
+  double ExactDrift(size_t t);
+  double CurrentDrift(size_t t) { return tri_drift_at_[t] == motion_total_ ? tri_drift_[t] : ExactDrift(t); }
+  double DriftBound(size_t t) const { return tri_drift_[t] + (motion_total_ - tri_drift_at_[t]); }
+  // A lower bound (at most kClearanceReach) on the distance from a placed triangle to every region node.
+  double SweepClearance(const Placed &pl) const;
+  // Every triangle's bounds unknown (after a Place: placed indices may name other triangles).
+  void ForgetTriangleBounds();
   // Covered and uncovered owned nodes among swept_, whose states before the update are old_state.
   PetscErrorCode FindFlipped(const std::vector<int32_t> &old_state);
   bool ClosestOnBody(PetscInt r, PetscInt body, FlippedNode *out) const;
@@ -307,6 +334,15 @@ class SurfaceLattice {
   std::vector<std::array<Vec3, 3>> tri_reference_;
   std::vector<double> tri_drift_;
   std::vector<uint8_t> tri_reset_, tri_fresh_;
+  // motion_total_ when tri_drift_ was last computed (DriftBound); per placed triangle, a lower bound
+  // on its distance to every region node and motion_total_ (after the Update's motion) when it was
+  // measured: the swept-node band skips the triangle while the motion since is below the bound.
+  static constexpr double kClearanceReach = 0.25, kBoundMargin = 1e-9;
+  std::vector<double> tri_drift_at_, sweep_clear_, sweep_at_;
+  // LayoutBound's terms: a deviation from the layout measured when motion_total_ was layout_at_.
+  double layout_dev_ = PETSC_MAX_REAL, layout_at_ = 0;
+  bool bounds_ = true;
+  PetscInt swept_triangles_ = 0, drift_evaluations_ = 0;
   bool link_list_changed_ = true;
   std::vector<PetscInt> evaluated_;  // ReEvaluated()
   std::vector<FlippedNode> covered_, uncovered_;

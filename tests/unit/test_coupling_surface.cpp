@@ -15,6 +15,7 @@ namespace {
 
 using lbfe::coupling::CrossLine;
 using lbfe::coupling::CutLink;
+using lbfe::coupling::FlippedNode;
 using lbfe::coupling::Index3;
 using lbfe::coupling::kQ;
 using lbfe::coupling::kVelocity;
@@ -624,6 +625,67 @@ TEST(CouplingSurfaceLattice, RestoredKeptStateContinuesBitForBit) {
       rebuilt_differ += MismatchedLinks(rebuilt.Links(), moving.Links());
   }
   EXPECT_GT(rebuilt_differ, 0);
+}
+
+// Flipped nodes that differ, to the bit, between two lists (in order); -1 when the lengths differ.
+int MismatchedFlips(const std::vector<FlippedNode> &a, const std::vector<FlippedNode> &b) {
+  if (a.size() != b.size()) return -1;
+  int mismatched = 0;
+  for (size_t i = 0; i < a.size(); ++i)
+    mismatched += a[i].node != b[i].node || a[i].body != b[i].body || a[i].tri != b[i].tri || a[i].w != b[i].w ||
+                  a[i].point != b[i].point;
+  return mismatched;
+}
+
+TEST(CouplingSurfaceLattice, TriangleBoundsSkipWorkButChangeNothing) {
+  // The per-triangle bounds of an Update (SetTriangleBounds): a triangle still farther from every
+  // node than the motion since its clearance was measured is not visited by the swept-node band, and
+  // a triangle whose drift plus the motion since is below the link tolerance is not measured again.
+  // A sphere creeping by ~2e-4 per step while it bends (the compression column's regime: nodes flip
+  // now and then, triangles pass the tolerance every few steps), with and without the bounds: every
+  // step the node states, the covered and uncovered nodes, the links, their crossings and the
+  // re-evaluated links are the same to the bit, the states are those of a fresh Build, and the
+  // bounds skipped most of the work (measured: band visits 1 %, drift computations 25 % of the
+  // unbounded ones, on the whole box).
+  for (const double tol : {1e-3, 0.0}) {
+    const PetscInt n = 24;
+    for (const LatticeBox &box : WholeAndHalfBox(n)) {
+      TriangleSurface s, same;
+      SurfaceLattice bounded, every;
+      ASSERT_NO_FATAL_FAILURE(BuildTestSphere(box, tol, &s, &bounded));
+      ASSERT_NO_FATAL_FAILURE(BuildTestSphere(box, tol, &same, &every));
+      every.SetTriangleBounds(false);
+      const std::vector<Vec3> x0 = s.x;
+      const int steps = 150;
+      int flips = 0;
+      for (int step = 1; step <= steps; ++step) {
+        const std::vector<Vec3> was = s.x;
+        DeformSphere(x0, 0.0, 2e-4 * step, 5e-5 * step, &s.x);
+        const double motion = MaxMotion(s.x, was);
+        const std::vector<PetscInt> before = States(bounded, n);
+        ASSERT_EQ(bounded.Update(s, motion), 0) << "step " << step;
+        ASSERT_EQ(every.Update(s, motion), 0) << "step " << step;
+        ASSERT_EQ(States(bounded, n), States(every, n)) << "step " << step;
+        EXPECT_EQ(MismatchedFlips(bounded.Covered(), every.Covered()), 0) << "step " << step;
+        EXPECT_EQ(MismatchedFlips(bounded.Uncovered(), every.Uncovered()), 0) << "step " << step;
+        ASSERT_EQ(bounded.Links().size(), every.Links().size()) << "step " << step;
+        EXPECT_EQ(MismatchedLinks(bounded.Links(), every.Links()), 0) << "step " << step;
+        EXPECT_EQ(bounded.ReEvaluated(), every.ReEvaluated()) << "step " << step;
+        flips += static_cast<int>(bounded.Covered().size() + bounded.Uncovered().size());
+        if (step % 25 == 0) {
+          SurfaceLattice fresh;
+          ASSERT_EQ(fresh.Setup(box), 0);
+          ASSERT_EQ(fresh.Build(s), 0);
+          ExpectStatesAndFlipsOfAFreshBuild(bounded, fresh, box, n, before, step);
+        }
+      }
+      EXPECT_GT(flips, 0);
+      EXPECT_LT(bounded.SweptTriangles(), every.SweptTriangles() / 10) << "tolerance " << tol;
+      if (tol > 0) {
+        EXPECT_LT(bounded.DriftEvaluations(), every.DriftEvaluations() / 2);
+      }
+    }
+  }
 }
 
 TEST(CouplingSurfaceLattice, LinkToleranceOutsideItsRangeIsRefused) {
