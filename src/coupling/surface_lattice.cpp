@@ -302,6 +302,7 @@ PetscErrorCode SurfaceLattice::Place(const TriangleSurface &s, bool whole_bodies
       placed_.push_back(pl);
     }
   };
+  ++epoch_;
   if (whole_bodies) {
     // Insideness by parity needs each body image complete, not only its triangles in the region.
     PetscInt nb = 0;
@@ -344,6 +345,9 @@ PetscErrorCode SurfaceLattice::Place(const TriangleSurface &s, bool whole_bodies
     placed_topology_ = s.topology;
   }
   ForgetTriangleBounds();
+  synced_.assign(placed_.size(), epoch_);  // with Geometry(), which every caller runs next
+  surface_ = &s;
+  image_slack_ = 0;
   PetscFunctionReturn(0);
 }
 
@@ -400,12 +404,23 @@ bool SurfaceLattice::PlaceAgain(const TriangleSurface &s, double motion, bool *h
   // Every vertex within kSlack of its layout position by the bound (Euclidean, so along every axis):
   // the layout holds without a test.
   const bool certain = bounds_ && LayoutBound(motion) < kSlack - kBoundMargin;
+  ++epoch_;
+  surface_ = &s;
+  // And no triangle's box can have moved far enough to change its images: every placed triangle
+  // keeps its place in the sequence and is moved when it is read (Sync).
+  if (certain && motion_total_ + motion - image_at_ < image_slack_ - kBoundMargin) {
+    ++lazy_placements_;
+    *holds = true;
+    return true;
+  }
+  double slack = PETSC_MAX_REAL;
   const size_t np = placed_.size();
   for (size_t t = 0; t < nt; ++t) {
     const Vec3 &x0 = s.x[s.tri[t][0]], &x1 = s.x[s.tri[t][1]], &x2 = s.x[s.tri[t][2]];
     Vec3 lo, hi;
     TriangleBounds(s, t, &lo, &hi);
     if (!SameImages(lo, hi, place_images_[t])) return false;
+    if (bounds_) slack = std::min(slack, ImageSlack(lo, hi, place_images_[t]));
     const size_t end = t + 1 < nt ? static_cast<size_t>(place_first_[t + 1]) : np;
     for (size_t i = static_cast<size_t>(place_first_[t]); i < end; ++i) {
       Placed &pl = placed_[i];
@@ -415,11 +430,35 @@ bool SurfaceLattice::PlaceAgain(const TriangleSurface &s, double motion, bool *h
         pl.p[2][a] = x2[a] + pl.shift[a];
       }
       SetGeometry(&pl);
+      synced_[i] = epoch_;
       near_layout = near_layout && (certain || WithinSlack(pl, layout_[i]));
     }
   }
+  image_slack_ = bounds_ ? slack : 0.0;
+  image_at_ = motion_total_ + motion;
   *holds = near_layout;
   return true;
+}
+
+double SurfaceLattice::ImageSlack(const Vec3 &lo, const Vec3 &hi, const std::array<PetscInt, 6> &m) const {
+  // AxisImageRange's decisions: ceil((rlo - hi) / L) and floor((rhi - lo) / L) on a periodic axis
+  // (unchanged while the numerators stay inside their integer's interval), whether the box meets
+  // [rlo, rhi] on another; less a margin for the quotient's rounding.
+  double slack = PETSC_MAX_REAL;
+  for (int a = 0; a < 3; ++a) {
+    const double rlo = origin_[a] - 1.0, rhi = origin_[a] + dim_[a] + 1.0;
+    if (box_.periodic[a]) {
+      const double L = static_cast<double>(box_.n[a]), e = 1e-9 * L;
+      const double x = rlo - hi[a], y = rhi - lo[a];
+      const double mlo = static_cast<double>(m[a]), mhi = static_cast<double>(m[3 + a]);
+      slack = std::min({slack, x - (mlo - 1) * L - e, mlo * L - x - e, y - mhi * L - e, (mhi + 1) * L - y - e});
+    } else if (m[3 + a] >= 0) {
+      slack = std::min({slack, hi[a] - rlo, rhi - lo[a]});
+    } else {
+      slack = std::min(slack, std::max(rlo - hi[a], lo[a] - rhi));
+    }
+  }
+  return std::max(0.0, slack);
 }
 
 void SurfaceLattice::SetGeometry(Placed *t) {
@@ -549,6 +588,7 @@ void SurfaceLattice::DriftFromReference() {
       tri_fresh_[t] = 0;
       continue;
     }
+    Sync(t);
     const auto &p = placed_[t].p;
     auto &ref = tri_reference_[t];
     double d2 = 0;
@@ -568,6 +608,7 @@ void SurfaceLattice::DriftFromReference() {
 double SurfaceLattice::ExactDrift(size_t t) {
   // The same arithmetic as DriftFromReference (the same value, to the bit); never past the tolerance
   // here: DriftFromReference re-referenced every triangle its bound could not keep below it.
+  Sync(t);
   const auto &p = placed_[t].p;
   const auto &ref = tri_reference_[t];
   double d2 = 0;
@@ -623,6 +664,7 @@ void SurfaceLattice::Gather(const PetscInt *nodes, int count, const Vec3 &lo, co
       const PetscInt t = bin_items_[k];
       if (stamp_[t] == stamp_value_) continue;
       stamp_[t] = stamp_value_;
+      Sync(t);
       const Placed &pl = placed_[t];
       if (pl.hi[0] < lo[0] || pl.lo[0] > hi[0] || pl.hi[1] < lo[1] || pl.lo[1] > hi[1] || pl.hi[2] < lo[2] ||
           pl.lo[2] > hi[2])
@@ -947,6 +989,7 @@ PetscErrorCode SurfaceLattice::CollectLinksNear(const std::vector<PetscInt> &cha
 inline __attribute__((always_inline)) bool SurfaceLattice::TestCandidate(PetscInt c, const Vec3 &o, const Vec3 &llo,
                                                                          const Vec3 &lhi, CutLink *best,
                                                                          double *clearance, bool known) const {
+  Sync(c);
   const Placed &pl = placed_[c];
   const int i = best->dir;
   *clearance = 0;
@@ -1108,6 +1151,7 @@ void SurfaceLattice::SeamCrossing(size_t l, CutLink *best) {
   for (int a = 0; a < 3; ++a) mid[a] = o[a] + 0.5 * kVelocity[best->dir][a];
   double nearest = 1.0;
   for (PetscInt k = set_.cand_begin[l]; k < set_.cand_begin[l + 1]; ++k) {
+    Sync(set_.cand_items[k]);
     const Placed &pl = placed_[set_.cand_items[k]];
     if (pl.body != best->body) continue;
     const Vec3 w = ClosestPointWeights(mid, pl.p[0], pl.p[1], pl.p[2]);
@@ -1184,8 +1228,9 @@ void SurfaceLattice::MarkSwept(double motion) {
     const Placed &pl = placed_[i];
     // Every point of the triangle has moved at most now - sweep_at_ since its clearance was measured:
     // still short of every node, it swept none (and none of the nodes it would mark can have flipped).
+    if (bounds_ && now - sweep_at_[i] + 1e-6 < sweep_clear_[i]) continue;
+    Sync(i);
     if (bounds_) {
-      if (now - sweep_at_[i] + 1e-6 < sweep_clear_[i]) continue;
       sweep_clear_[i] = SweepClearance(pl);
       sweep_at_[i] = now;
     }

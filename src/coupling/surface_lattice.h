@@ -159,6 +159,9 @@ class SurfaceLattice {
   // Placed triangles visited by the swept-node band, and exact triangle drifts computed, since Setup.
   PetscInt SweptTriangles() const { return swept_triangles_; }
   PetscInt DriftEvaluations() const { return drift_evaluations_; }
+  // Updates that left every placed triangle where it was until read (the layout's and the images'
+  // bounds held).
+  PetscInt LazyPlacements() const { return lazy_placements_; }
   // Whether the last Update changed the link list (which links, in which order), so that only the
   // link velocities need handing on when it did not.
   bool LinkListChanged() const { return link_list_changed_; }
@@ -219,6 +222,21 @@ class SurfaceLattice {
   // the Update's; while the layout's bound (LayoutBound) says every vertex is within kSlack of its
   // layout position, the per-triangle slack test is skipped.
   bool PlaceAgain(const TriangleSurface &s, double motion, bool *holds);
+  // Placed triangle i at the positions of the Update's surface (surface_), unless it is already: the
+  // same arithmetic as PlaceAgain. PlaceAgain leaves every triangle to this when the layout's and the
+  // periodic images' bounds both hold.
+  void Sync(size_t i) const {
+    if (synced_[i] == epoch_) return;
+    Placed &pl = placed_[i];
+    const auto &tv = surface_->tri[pl.tri];
+    for (int k = 0; k < 3; ++k)
+      for (int a = 0; a < 3; ++a) pl.p[k][a] = surface_->x[tv[k]][a] + pl.shift[a];
+    SetGeometry(&pl);
+    synced_[i] = epoch_;
+  }
+  // How far (lattice spacings) the box of triangle t (bounds lo, hi) may move before its image range
+  // m can change (0 when it is within rounding of a change).
+  double ImageSlack(const Vec3 &lo, const Vec3 &hi, const std::array<PetscInt, 6> &m) const;
   // Upper bound on every placed vertex's distance from its layout position after `motion` more.
   double LayoutBound(double motion) const { return layout_dev_ + (motion_total_ + motion - layout_at_); }
   // The largest distance of a placed vertex from its layout position (the same sequence).
@@ -310,7 +328,9 @@ class SurfaceLattice {
   std::vector<uint8_t> near_;
   std::vector<PetscInt> swept_;
   std::vector<PetscInt> near_list_;  // region nodes with near_ != 0
-  std::vector<Placed> placed_;
+  // Mutable: a placed triangle is moved to the current surface when it is first read in an Update
+  // (Sync), and the readers include const searches.
+  mutable std::vector<Placed> placed_;
   // From the last Place (not whole_bodies): its triangles and bodies, each triangle's first entry in
   // placed_ (its images follow it) and its image range (mlo, mhi).
   std::vector<std::array<PetscInt, 3>> placed_tri_;
@@ -341,6 +361,13 @@ class SurfaceLattice {
   std::vector<double> tri_drift_at_, sweep_clear_, sweep_at_;
   // LayoutBound's terms: a deviation from the layout measured when motion_total_ was layout_at_.
   double layout_dev_ = PETSC_MAX_REAL, layout_at_ = 0;
+  // The smallest ImageSlack of the last full PlaceAgain (0: unknown) and motion_total_ then; the
+  // surface of the running Update, the placement epoch and each placed triangle's (Sync).
+  double image_slack_ = 0, image_at_ = 0;
+  const TriangleSurface *surface_ = nullptr;
+  uint64_t epoch_ = 0;
+  mutable std::vector<uint64_t> synced_;
+  PetscInt lazy_placements_ = 0;
   bool bounds_ = true;
   PetscInt swept_triangles_ = 0, drift_evaluations_ = 0;
   bool link_list_changed_ = true;

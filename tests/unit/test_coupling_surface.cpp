@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <set>
 
@@ -681,6 +682,12 @@ TEST(CouplingSurfaceLattice, TriangleBoundsSkipWorkButChangeNothing) {
       }
       EXPECT_GT(flips, 0);
       EXPECT_LT(bounded.SweptTriangles(), every.SweptTriangles() / 10) << "tolerance " << tol;
+      EXPECT_GT(bounded.LazyPlacements(), steps / 2);
+      EXPECT_EQ(every.LazyPlacements(), 0);
+      std::printf("bounds: band visits %.3f, drift computations %.3f, lazy placements %d of %d\n",
+                  (double)bounded.SweptTriangles() / every.SweptTriangles(),
+                  (double)bounded.DriftEvaluations() / std::max<PetscInt>(1, every.DriftEvaluations()),
+                  (int)bounded.LazyPlacements(), steps);
       if (tol > 0) {
         EXPECT_LT(bounded.DriftEvaluations(), every.DriftEvaluations() / 2);
       }
