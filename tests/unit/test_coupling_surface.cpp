@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdio>
 #include <map>
 #include <set>
 
@@ -646,8 +645,8 @@ TEST(CouplingSurfaceLattice, TriangleBoundsSkipWorkButChangeNothing) {
   // now and then, triangles pass the tolerance every few steps), with and without the bounds: every
   // step the node states, the covered and uncovered nodes, the links, their crossings and the
   // re-evaluated links are the same to the bit, the states are those of a fresh Build, and the
-  // bounds skipped most of the work (measured: band visits 1 %, drift computations 25 % of the
-  // unbounded ones, on the whole box).
+  // bounds skipped most of the work (measured: band visits 0.8 %, drift computations 41 % of the
+  // unbounded ones, and 149 of the 150 Updates left the placed triangles to be moved when read).
   for (const double tol : {1e-3, 0.0}) {
     const PetscInt n = 24;
     for (const LatticeBox &box : WholeAndHalfBox(n)) {
@@ -684,10 +683,6 @@ TEST(CouplingSurfaceLattice, TriangleBoundsSkipWorkButChangeNothing) {
       EXPECT_LT(bounded.SweptTriangles(), every.SweptTriangles() / 10) << "tolerance " << tol;
       EXPECT_GT(bounded.LazyPlacements(), steps / 2);
       EXPECT_EQ(every.LazyPlacements(), 0);
-      std::printf("bounds: band visits %.3f, drift computations %.3f, lazy placements %d of %d\n",
-                  (double)bounded.SweptTriangles() / every.SweptTriangles(),
-                  (double)bounded.DriftEvaluations() / std::max<PetscInt>(1, every.DriftEvaluations()),
-                  (int)bounded.LazyPlacements(), steps);
       if (tol > 0) {
         EXPECT_LT(bounded.DriftEvaluations(), every.DriftEvaluations() / 2);
       }
