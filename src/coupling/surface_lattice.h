@@ -36,6 +36,12 @@
 // With tolerance 0 every link is re-intersected every Update and the result is that of a fresh
 // Build, bit for bit. Which links exist never depends on the tolerance. The interpolated boundary
 // (-lbm_boundary interpolated) takes each link's q; half-way bounce-back ignores it.
+// Per-triangle bounds (SetTriangleBounds) skip the per-step passes over every placed triangle
+// while the motion since a measurement cannot have changed what they would find: the swept-node
+// band visits a triangle only once it may have come as near a node as its clearance allowed, a
+// triangle's drift is computed only when its bound reaches the link tolerance (or a link reads it),
+// and while the layout's and the periodic images' bounds hold the placed triangles are moved to
+// the current surface only when read (Sync). The results are the same to the bit.
 #pragma once
 
 #include <petscsys.h>
