@@ -4,8 +4,17 @@
 #include <cmath>
 
 namespace lbfe::coupling {
-
 namespace {
+// A placed triangle's vertices at surface s (tri: its triangle, shift: its image's), as
+// SurfaceLattice::Sync sets them (the same sums), without moving it: a drift reads no more.
+std::array<Vec3, 3> ImageVertices(const TriangleSurface &s, PetscInt tri, const Vec3 &shift) {
+  const auto &tv = s.tri[tri];
+  std::array<Vec3, 3> p;
+  for (int k = 0; k < 3; ++k)
+    for (int a = 0; a < 3; ++a) p[k][a] = s.x[tv[k]][a] + shift[a];
+  return p;
+}
+
 // std::ceil / std::floor as integers, inline (without SSE4.1 the library calls cost more than the
 // rest of a per-triangle loop); exact for |x| < 2^62.
 inline int64_t CeilToInt(double x) {
@@ -302,6 +311,7 @@ PetscErrorCode SurfaceLattice::Place(const TriangleSurface &s, bool whole_bodies
       placed_.push_back(pl);
     }
   };
+  ++epoch_;
   if (whole_bodies) {
     // Insideness by parity needs each body image complete, not only its triangles in the region.
     PetscInt nb = 0;
@@ -343,6 +353,10 @@ PetscErrorCode SurfaceLattice::Place(const TriangleSurface &s, bool whole_bodies
     placed_body_ = s.body;
     placed_topology_ = s.topology;
   }
+  ForgetTriangleBounds();
+  synced_.assign(placed_.size(), epoch_);  // with Geometry(), which every caller runs next
+  surface_ = &s;
+  image_slack_ = 0;
   PetscFunctionReturn(0);
 }
 
@@ -382,7 +396,7 @@ bool SurfaceLattice::SameImages(const Vec3 &lo, const Vec3 &hi, const std::array
   return true;
 }
 
-bool SurfaceLattice::PlaceAgain(const TriangleSurface &s, bool *holds) {
+bool SurfaceLattice::PlaceAgain(const TriangleSurface &s, double motion, bool *holds) {
   const size_t nt = s.tri.size();
   if (placed_tri_.size() != nt || s.body.size() != nt || layout_.size() != placed_.size()) return false;
   // The same numbered connectivity needs no comparison (nor a range check: Place checked it).
@@ -396,12 +410,26 @@ bool SurfaceLattice::PlaceAgain(const TriangleSurface &s, bool *holds) {
   // is the layout's (every Update ends with the layout matching it). Positions, geometry and the
   // layout test in one pass.
   bool near_layout = true;
+  // Every vertex within kSlack of its layout position by the bound (Euclidean, so along every axis):
+  // the layout holds without a test.
+  const bool certain = bounds_ && LayoutBound(motion) < kSlack - kBoundMargin;
+  ++epoch_;
+  surface_ = &s;
+  // And no triangle's box can have moved far enough to change its images: every placed triangle
+  // keeps its place in the sequence and is moved when it is read (Sync).
+  if (certain && motion_total_ + motion - image_at_ < image_slack_ - kBoundMargin) {
+    ++lazy_placements_;
+    *holds = true;
+    return true;
+  }
+  double slack = PETSC_MAX_REAL;
   const size_t np = placed_.size();
   for (size_t t = 0; t < nt; ++t) {
     const Vec3 &x0 = s.x[s.tri[t][0]], &x1 = s.x[s.tri[t][1]], &x2 = s.x[s.tri[t][2]];
     Vec3 lo, hi;
     TriangleBounds(s, t, &lo, &hi);
     if (!SameImages(lo, hi, place_images_[t])) return false;
+    if (bounds_) slack = std::min(slack, ImageSlack(lo, hi, place_images_[t]));
     const size_t end = t + 1 < nt ? static_cast<size_t>(place_first_[t + 1]) : np;
     for (size_t i = static_cast<size_t>(place_first_[t]); i < end; ++i) {
       Placed &pl = placed_[i];
@@ -411,11 +439,35 @@ bool SurfaceLattice::PlaceAgain(const TriangleSurface &s, bool *holds) {
         pl.p[2][a] = x2[a] + pl.shift[a];
       }
       SetGeometry(&pl);
-      near_layout = near_layout && WithinSlack(pl, layout_[i]);
+      synced_[i] = epoch_;
+      near_layout = near_layout && (certain || WithinSlack(pl, layout_[i]));
     }
   }
+  image_slack_ = bounds_ ? slack : 0.0;
+  image_at_ = motion_total_ + motion;
   *holds = near_layout;
   return true;
+}
+
+double SurfaceLattice::ImageSlack(const Vec3 &lo, const Vec3 &hi, const std::array<PetscInt, 6> &m) const {
+  // AxisImageRange's decisions: ceil((rlo - hi) / L) and floor((rhi - lo) / L) on a periodic axis
+  // (unchanged while the numerators stay inside their integer's interval), whether the box meets
+  // [rlo, rhi] on another; less a margin for the quotient's rounding.
+  double slack = PETSC_MAX_REAL;
+  for (int a = 0; a < 3; ++a) {
+    const double rlo = origin_[a] - 1.0, rhi = origin_[a] + dim_[a] + 1.0;
+    if (box_.periodic[a]) {
+      const double L = static_cast<double>(box_.n[a]), e = 1e-9 * L;
+      const double x = rlo - hi[a], y = rhi - lo[a];
+      const double mlo = static_cast<double>(m[a]), mhi = static_cast<double>(m[3 + a]);
+      slack = std::min({slack, x - (mlo - 1) * L - e, mlo * L - x - e, y - mhi * L - e, (mhi + 1) * L - y - e});
+    } else if (m[3 + a] >= 0) {
+      slack = std::min({slack, hi[a] - rlo, rhi - lo[a]});
+    } else {
+      slack = std::min(slack, std::max(rlo - hi[a], lo[a] - rhi));
+    }
+  }
+  return std::max(0.0, slack);
 }
 
 void SurfaceLattice::SetGeometry(Placed *t) {
@@ -434,6 +486,13 @@ void SurfaceLattice::Geometry() {
   for (Placed &pl : placed_) SetGeometry(&pl);
 }
 
+double SurfaceLattice::LayoutDeviation() const {
+  double d2 = 0;
+  for (size_t t = 0; t < placed_.size(); ++t)
+    for (int k = 0; k < 3; ++k) d2 = std::max(d2, Distance2(placed_[t].p[k], layout_[t].p[k]));
+  return std::sqrt(d2);
+}
+
 bool SurfaceLattice::LayoutHolds() const {
   if (placed_.size() != layout_.size()) return false;
   for (size_t t = 0; t < placed_.size(); ++t) {
@@ -446,11 +505,16 @@ bool SurfaceLattice::LayoutHolds() const {
 void SurfaceLattice::Layout() {
   ++layout_builds_;
   layout_ = placed_;
+  // Dated before the Update's motion is added (a larger bound, never a wrong one).
+  layout_dev_ = 0;
+  layout_at_ = motion_total_;
   BinLayout();
   // Every link is collected and searched afresh: the triangles' references start here.
   tri_reference_.resize(placed_.size());
   for (size_t t = 0; t < placed_.size(); ++t) tri_reference_[t] = placed_[t].p;
   tri_drift_.assign(placed_.size(), 0.0);
+  // Exact at the current positions; dated before this Update's motion (a larger bound, never a wrong one).
+  tri_drift_at_.assign(placed_.size(), motion_total_);
   tri_reset_.assign(placed_.size(), 0);
   tri_fresh_.assign(placed_.size(), 1);
 }
@@ -528,10 +592,17 @@ void SurfaceLattice::BinLayout() {
 void SurfaceLattice::DriftFromReference() {
   const double tol2 = link_tolerance_ * link_tolerance_;
   for (size_t t = 0; t < placed_.size(); ++t) {
-    const auto &p = placed_[t].p;
+    // Below the tolerance by the bound: not fresh, and its drift is computed only where it is read.
+    if (bounds_ && !tri_reset_[t] && DriftBound(t) <= link_tolerance_ - kBoundMargin) {
+      tri_fresh_[t] = 0;
+      continue;
+    }
+    const std::array<Vec3, 3> p =
+        synced_[t] == epoch_ ? placed_[t].p : ImageVertices(*surface_, placed_[t].tri, placed_[t].shift);
     auto &ref = tri_reference_[t];
     double d2 = 0;
     for (int k = 0; k < 3; ++k) d2 = std::max(d2, Distance2(p[k], ref[k]));
+    ++drift_evaluations_;
     tri_fresh_[t] = tri_reset_[t] || d2 > tol2;
     if (tri_fresh_[t]) {
       ref = p;
@@ -539,7 +610,58 @@ void SurfaceLattice::DriftFromReference() {
       tri_reset_[t] = 0;
     }
     tri_drift_[t] = std::sqrt(d2);
+    tri_drift_at_[t] = motion_total_;
   }
+}
+
+double SurfaceLattice::ExactDrift(size_t t) {
+  // The same arithmetic as DriftFromReference (the same value, to the bit); never past the tolerance
+  // here: DriftFromReference re-referenced every triangle its bound could not keep below it.
+  const std::array<Vec3, 3> p =
+      synced_[t] == epoch_ ? placed_[t].p : ImageVertices(*surface_, placed_[t].tri, placed_[t].shift);
+  const auto &ref = tri_reference_[t];
+  double d2 = 0;
+  for (int k = 0; k < 3; ++k) d2 = std::max(d2, Distance2(p[k], ref[k]));
+  ++drift_evaluations_;
+  tri_drift_at_[t] = motion_total_;
+  return tri_drift_[t] = std::sqrt(d2);
+}
+
+void SurfaceLattice::ForgetTriangleBounds() {
+  const size_t n = placed_.size();
+  tri_drift_.resize(n, 0.0);
+  tri_drift_at_.assign(n, -PETSC_MAX_REAL);
+  sweep_clear_.assign(n, 0.0);
+  sweep_at_.assign(n, 0.0);
+}
+
+double SurfaceLattice::SweepClearance(const Placed &pl) const {
+  // Over the region nodes within kClearanceReach of the triangle's box (the others are farther): the
+  // larger of the distance to the triangle's plane and to its box, each at most the distance to the
+  // triangle.
+  const double reach = kClearanceReach;
+  const double nn = std::sqrt(pl.n[0] * pl.n[0] + pl.n[1] * pl.n[1] + pl.n[2] * pl.n[2]);
+  if (!(nn > 0)) return 0.0;  // degenerate: no plane bound, visited every Update
+  PetscInt lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = std::max<PetscInt>(0, static_cast<PetscInt>(CeilToInt(pl.lo[a] - reach - origin_[a] - 0.5)));
+    hi[a] = std::min<PetscInt>(dim_[a] - 1, static_cast<PetscInt>(FloorToInt(pl.hi[a] + reach - origin_[a] - 0.5)));
+    if (lo[a] > hi[a]) return reach;
+  }
+  double best = reach;
+  for (PetscInt z = lo[2]; z <= hi[2]; ++z)
+    for (PetscInt y = lo[1]; y <= hi[1]; ++y)
+      for (PetscInt x = lo[0]; x <= hi[0]; ++x) {
+        const Vec3 o = Position(x, y, z);
+        const double plane = std::fabs(pl.n[0] * o[0] + pl.n[1] * o[1] + pl.n[2] * o[2] - pl.d) / nn;
+        double box2 = 0;
+        for (int a = 0; a < 3; ++a) {
+          const double out = std::max({0.0, pl.lo[a] - o[a], o[a] - pl.hi[a]});
+          box2 += out * out;
+        }
+        best = std::min(best, std::max(plane, std::sqrt(box2)));
+      }
+  return best;
 }
 
 void SurfaceLattice::Gather(const PetscInt *nodes, int count, const Vec3 &lo, const Vec3 &hi,
@@ -551,6 +673,7 @@ void SurfaceLattice::Gather(const PetscInt *nodes, int count, const Vec3 &lo, co
       const PetscInt t = bin_items_[k];
       if (stamp_[t] == stamp_value_) continue;
       stamp_[t] = stamp_value_;
+      Sync(t);
       const Placed &pl = placed_[t];
       if (pl.hi[0] < lo[0] || pl.lo[0] > hi[0] || pl.hi[1] < lo[1] || pl.lo[1] > hi[1] || pl.hi[2] < lo[2] ||
           pl.lo[2] > hi[2])
@@ -875,6 +998,7 @@ PetscErrorCode SurfaceLattice::CollectLinksNear(const std::vector<PetscInt> &cha
 inline __attribute__((always_inline)) bool SurfaceLattice::TestCandidate(PetscInt c, const Vec3 &o, const Vec3 &llo,
                                                                          const Vec3 &lhi, CutLink *best,
                                                                          double *clearance, bool known) const {
+  Sync(c);
   const Placed &pl = placed_[c];
   const int i = best->dir;
   *clearance = 0;
@@ -940,7 +1064,9 @@ void SurfaceLattice::SelectLinksToEvaluate(bool keep) {
     // its triangle does has the triangle re-referenced at the next Update, so it is not re-tested
     // every time.
     if (on_winner && keep && !tri_fresh_[t]) {
-      if (tri_drift_[t] + set_.drift[l] <= link_tolerance_) continue;
+      // The bound decides most links without the triangle's drift; where it cannot, the drift does.
+      if (DriftBound(t) + set_.drift[l] <= link_tolerance_ - kBoundMargin) continue;
+      if (CurrentDrift(t) + set_.drift[l] <= link_tolerance_) continue;
       tri_reset_[t] = 1;
     }
     evaluated_.push_back(static_cast<PetscInt>(l));
@@ -979,7 +1105,7 @@ PetscErrorCode SurfaceLattice::SearchLink(size_t l, const Vec3 &llo, const Vec3 
   set_.winner[l] = crossings == 1 ? winner : -1;
   set_.margin[l] = crossings == 1 ? nearest - kClearanceFloor : -1.0;
   set_.motion[l] = motion_total_;
-  set_.drift[l] = keep && winner >= 0 ? tri_drift_[winner] : 0.0;  // winner -1: a seam link
+  set_.drift[l] = keep && winner >= 0 ? CurrentDrift(winner) : 0.0;  // winner -1: a seam link
   PetscFunctionReturn(0);
 }
 
@@ -1014,7 +1140,7 @@ PetscErrorCode SurfaceLattice::EvaluateLinks() {
       best.q = PETSC_MAX_REAL;
       if (TestCandidate(t, o, llo, lhi, &best, &clearance, true)) {
         best.q = std::min(1.0, std::max(kMinQ, best.q));
-        set_.drift[l] = keep ? tri_drift_[t] : 0.0;
+        set_.drift[l] = keep ? CurrentDrift(t) : 0.0;
         continue;
       }
     }
@@ -1034,6 +1160,7 @@ void SurfaceLattice::SeamCrossing(size_t l, CutLink *best) {
   for (int a = 0; a < 3; ++a) mid[a] = o[a] + 0.5 * kVelocity[best->dir][a];
   double nearest = 1.0;
   for (PetscInt k = set_.cand_begin[l]; k < set_.cand_begin[l + 1]; ++k) {
+    Sync(set_.cand_items[k]);
     const Placed &pl = placed_[set_.cand_items[k]];
     if (pl.body != best->body) continue;
     const Vec3 w = ClosestPointWeights(mid, pl.p[0], pl.p[1], pl.p[2]);
@@ -1105,8 +1232,18 @@ void SurfaceLattice::MarkSwept(double motion) {
   for (PetscInt r : swept_) near_[r] &= static_cast<uint8_t>(~4u);
   swept_.clear();
   // A margin for rounding in the box and plane tests (a wider band only re-classifies more).
-  const double reach = motion + 1e-6;
-  for (const Placed &pl : placed_) {
+  const double reach = motion + 1e-6, now = motion_total_ + motion;
+  for (size_t i = 0; i < placed_.size(); ++i) {
+    const Placed &pl = placed_[i];
+    // Every point of the triangle has moved at most now - sweep_at_ since its clearance was measured:
+    // still short of every node, it swept none (and none of the nodes it would mark can have flipped).
+    if (bounds_ && now - sweep_at_[i] + 1e-6 < sweep_clear_[i]) continue;
+    Sync(i);
+    if (bounds_) {
+      sweep_clear_[i] = SweepClearance(pl);
+      sweep_at_[i] = now;
+    }
+    ++swept_triangles_;
     PetscInt lo[3], hi[3];
     bool empty = false;
     for (int a = 0; a < 3; ++a) {
@@ -1139,10 +1276,13 @@ PetscErrorCode SurfaceLattice::Update(const TriangleSurface &s, double motion) {
              "SurfaceLattice::Update: surface motion %g lattice spacings; allowed 0 to 0.5 per update", motion);
   double t0 = MPI_Wtime();
   bool holds = false;
-  if (!PlaceAgain(s, &holds)) {
+  if (!PlaceAgain(s, motion, &holds)) {
     PetscCall(Place(s, false));
     Geometry();
     holds = LayoutHolds();
+    // Placed indices may name other triangles than before: the layout's bound starts again here.
+    layout_dev_ = holds ? LayoutDeviation() : PETSC_MAX_REAL;
+    layout_at_ = motion_total_;
   }
   const bool relaid = !holds;
   if (relaid) Layout();
@@ -1223,6 +1363,7 @@ bool SurfaceLattice::RestoreKeptLayout(const std::vector<double> &in, size_t *po
     SetGeometry(&layout_[t]);
   }
   tri_drift_.assign(n, 0.0);
+  tri_drift_at_.assign(n, -PETSC_MAX_REAL);  // computed at the next Update
   tri_fresh_.assign(n, 0);
   ++layout_builds_;
   BinLayout();
@@ -1266,6 +1407,8 @@ PetscErrorCode SurfaceLattice::RestoreKept(const TriangleSurface &s, const std::
   if (*restored) {
     PetscCall(CollectLinks());
     *restored = RestoreKeptLinks(in, pos);
+    layout_dev_ = LayoutDeviation();  // the saved layout, measured at the restored motion_total_
+    layout_at_ = motion_total_;
   }
   if (!*restored) {  // a consistent fresh state for these triangles instead
     Layout();

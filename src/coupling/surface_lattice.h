@@ -36,6 +36,12 @@
 // With tolerance 0 every link is re-intersected every Update and the result is that of a fresh
 // Build, bit for bit. Which links exist never depends on the tolerance. The interpolated boundary
 // (-lbm_boundary interpolated) takes each link's q; half-way bounce-back ignores it.
+// Per-triangle bounds (SetTriangleBounds) skip the per-step passes over every placed triangle
+// while the motion since a measurement cannot have changed what they would find: the swept-node
+// band visits a triangle only once it may have come as near a node as its clearance allowed, a
+// triangle's drift is computed only when its bound reaches the link tolerance (or a link reads it),
+// and while the layout's and the periodic images' bounds hold the placed triangles are moved to
+// the current surface only when read (Sync). The results are the same to the bit.
 #pragma once
 
 #include <petscsys.h>
@@ -147,6 +153,21 @@ class SurfaceLattice {
   // Links that crossed no triangle and took the nearest point of their body (a periodic seam).
   PetscInt SeamLinks() const { return seam_links_; }
   PetscInt ExactEvaluations() const { return exact_evaluations_; }
+  // Per-triangle bounds that let an Update skip a placed triangle (on by default): a triangle whose
+  // lower bound on the distance to every region node, minus the motion bounds given to Update since
+  // it was measured, is still positive cannot have swept a node and is not visited by the swept-node
+  // band; a triangle whose drift, plus those motion bounds since it was computed, is still below the
+  // link tolerance cannot have passed it and its drift is not computed again (it is computed exactly
+  // wherever a link's decision or record needs it). Either skip changes no result: the node states,
+  // flips, links, crossings and ReEvaluated() are those of `false` (every triangle every Update), to
+  // the bit; only the work differs. For tests.
+  void SetTriangleBounds(bool on) { bounds_ = on; }
+  // Placed triangles visited by the swept-node band, and exact triangle drifts computed, since Setup.
+  PetscInt SweptTriangles() const { return swept_triangles_; }
+  PetscInt DriftEvaluations() const { return drift_evaluations_; }
+  // Updates that left every placed triangle where it was until read (the layout's and the images'
+  // bounds held).
+  PetscInt LazyPlacements() const { return lazy_placements_; }
   // Whether the last Update changed the link list (which links, in which order), so that only the
   // link velocities need handing on when it did not.
   bool LinkListChanged() const { return link_list_changed_; }
@@ -203,8 +224,29 @@ class SurfaceLattice {
   void AxisImageRange(int a, double lo, double hi, PetscInt *mlo, PetscInt *mhi) const;
   // The fast form of Place + Geometry + LayoutHolds for the same triangles as the last Place, each
   // with the same periodic images: moves the placed triangles in place. False (nothing decided) when
-  // the triangles or an image changed; then *holds is whether the layout still covers them.
-  bool PlaceAgain(const TriangleSurface &s, bool *holds);
+  // the triangles or an image changed; then *holds is whether the layout still covers them. `motion`:
+  // the Update's; while the layout's bound (LayoutBound) says every vertex is within kSlack of its
+  // layout position, the per-triangle slack test is skipped.
+  bool PlaceAgain(const TriangleSurface &s, double motion, bool *holds);
+  // Placed triangle i at the positions of the Update's surface (surface_), unless it is already: the
+  // same arithmetic as PlaceAgain. PlaceAgain leaves every triangle to this when the layout's and the
+  // periodic images' bounds both hold.
+  void Sync(size_t i) const {
+    if (synced_[i] == epoch_) return;
+    Placed &pl = placed_[i];
+    const auto &tv = surface_->tri[pl.tri];
+    for (int k = 0; k < 3; ++k)
+      for (int a = 0; a < 3; ++a) pl.p[k][a] = surface_->x[tv[k]][a] + pl.shift[a];
+    SetGeometry(&pl);
+    synced_[i] = epoch_;
+  }
+  // How far (lattice spacings) the box of triangle t (bounds lo, hi) may move before its image range
+  // m can change (0 when it is within rounding of a change).
+  double ImageSlack(const Vec3 &lo, const Vec3 &hi, const std::array<PetscInt, 6> &m) const;
+  // Upper bound on every placed vertex's distance from its layout position after `motion` more.
+  double LayoutBound(double motion) const { return layout_dev_ + (motion_total_ + motion - layout_at_); }
+  // The largest distance of a placed vertex from its layout position (the same sequence).
+  double LayoutDeviation() const;
   // Whether a box [lo, hi] has the image range m (ImageRange's mlo then mhi), mostly without dividing.
   bool SameImages(const Vec3 &lo, const Vec3 &hi, const std::array<PetscInt, 6> &m) const;
   // Bounding box, normal and plane offset of a placed triangle at its current position.
@@ -254,6 +296,15 @@ class SurfaceLattice {
   // tri_drift_ at the current positions; the triangles past the tolerance (or marked in tri_reset_)
   // take their current position as reference.
   void DriftFromReference();
+  // The drift of placed triangle t at the current positions, computed (ExactDrift) unless it was
+  // this Update; and an upper bound on it from the last computation and the motion since.
+  double ExactDrift(size_t t);
+  double CurrentDrift(size_t t) { return tri_drift_at_[t] == motion_total_ ? tri_drift_[t] : ExactDrift(t); }
+  double DriftBound(size_t t) const { return tri_drift_[t] + (motion_total_ - tri_drift_at_[t]); }
+  // A lower bound (at most kClearanceReach) on the distance from a placed triangle to every region node.
+  double SweepClearance(const Placed &pl) const;
+  // Every triangle's bounds unknown (after a Place: placed indices may name other triangles).
+  void ForgetTriangleBounds();
   // Covered and uncovered owned nodes among swept_, whose states before the update are old_state.
   PetscErrorCode FindFlipped(const std::vector<int32_t> &old_state);
   bool ClosestOnBody(PetscInt r, PetscInt body, FlippedNode *out) const;
@@ -283,7 +334,9 @@ class SurfaceLattice {
   std::vector<uint8_t> near_;
   std::vector<PetscInt> swept_;
   std::vector<PetscInt> near_list_;  // region nodes with near_ != 0
-  std::vector<Placed> placed_;
+  // Mutable: a placed triangle is moved to the current surface when it is first read in an Update
+  // (Sync), and the readers include const searches.
+  mutable std::vector<Placed> placed_;
   // From the last Place (not whole_bodies): its triangles and bodies, each triangle's first entry in
   // placed_ (its images follow it) and its image range (mlo, mhi).
   std::vector<std::array<PetscInt, 3>> placed_tri_;
@@ -307,6 +360,22 @@ class SurfaceLattice {
   std::vector<std::array<Vec3, 3>> tri_reference_;
   std::vector<double> tri_drift_;
   std::vector<uint8_t> tri_reset_, tri_fresh_;
+  // motion_total_ when tri_drift_ was last computed (DriftBound); per placed triangle, a lower bound
+  // on its distance to every region node and motion_total_ (after the Update's motion) when it was
+  // measured: the swept-node band skips the triangle while the motion since is below the bound.
+  static constexpr double kClearanceReach = 0.25, kBoundMargin = 1e-9;
+  std::vector<double> tri_drift_at_, sweep_clear_, sweep_at_;
+  // LayoutBound's terms: a deviation from the layout measured when motion_total_ was layout_at_.
+  double layout_dev_ = PETSC_MAX_REAL, layout_at_ = 0;
+  // The smallest ImageSlack of the last full PlaceAgain (0: unknown) and motion_total_ then; the
+  // surface of the running Update, the placement epoch and each placed triangle's (Sync).
+  double image_slack_ = 0, image_at_ = 0;
+  const TriangleSurface *surface_ = nullptr;
+  uint64_t epoch_ = 0;
+  mutable std::vector<uint64_t> synced_;
+  PetscInt lazy_placements_ = 0;
+  bool bounds_ = true;
+  PetscInt swept_triangles_ = 0, drift_evaluations_ = 0;
   bool link_list_changed_ = true;
   std::vector<PetscInt> evaluated_;  // ReEvaluated()
   std::vector<FlippedNode> covered_, uncovered_;
