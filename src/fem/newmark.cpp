@@ -360,91 +360,136 @@ class CentralDifferenceIntegrator : public TimeIntegrator {
     PetscCall(StateVectors(u0, v0));
     if (!aux_) PetscCall(solid_.CreateVector(&aux_));
     PetscCall(InitialConstrainedState());
-    PetscCall(Accelerations(v_));
-    PetscCall(ClearExternalForce());
+    PetscCall(Accelerations(v_, false));
     PetscFunctionReturn(0);
   }
 
   PetscErrorCode Step() override {
     PetscFunctionBeginUser;
-    const PetscReal dt = p_.dt;
-    // Constrained dofs: the acceleration over the step that takes u_n to g(t_{n+1}),
-    // a_c = 2 (g - u_n - Δt v_n) / Δt² (zero for a held displacement at rest); the lumped mass
-    // does not couple it to the free dofs, which see g through K u only.
     PetscCall(PrescribedTarget());
-    {
-      PetscInt rstart;
-      PetscScalar *a;
-      const PetscScalar *u, *v, *g;
-      PetscCall(VecGetOwnershipRange(u_, &rstart, nullptr));
-      PetscCall(VecGetArray(a_, &a));
-      PetscCall(VecGetArrayRead(u_, &u));
-      PetscCall(VecGetArrayRead(v_, &v));
-      PetscCall(VecGetArrayRead(target_, &g));
-      acon_.resize(solid_.ConstrainedDofs().size());
-      size_t k = 0;
-      for (PetscInt i : solid_.ConstrainedDofs()) {
-        const PetscInt j = i - rstart;
-        a[j] = 2 * (g[j] - u[j] - dt * v[j]) / (dt * dt);
-        acon_[k++] = a[j];
-      }
-      PetscCall(VecRestoreArrayRead(target_, &g));
-      PetscCall(VecRestoreArrayRead(v_, &v));
-      PetscCall(VecRestoreArrayRead(u_, &u));
-      PetscCall(VecRestoreArray(a_, &a));
-    }
-    PetscCall(VecAXPBYPCZ(u_, dt, 0.5 * dt * dt, 1.0, v_, a_));
-    PetscCall(solid_.SetConstrained(u_, target_));  // exactly g, not g up to rounding
-    PetscCall(VecAXPY(v_, (1 - p_.gamma) * dt, a_));
-    PetscCall(Accelerations(v_));
-    PetscCall(VecAXPY(v_, p_.gamma * dt, a_));
+    PetscCall(Predict());
+    PetscCall(Accelerations(v_, true));
     ++steps_;
-    time_ += dt;
+    time_ += p_.dt;
     // Instability grows geometrically: watch the energy every 20 steps.
-    if (steps_ % 20 == 0) {
-      PetscReal ek, es;
-      PetscCall(CheckFinite(u_, "displacement", steps_));
-      PetscCall(Energies(&ek, &es));
-      const PetscReal e = ek + es;
-      PetscCheck(!(emax_ > 0 && e > 100 * emax_), solid_.Comm(), PETSC_ERR_FP,
-                 "central difference unstable at step %" PetscInt_FMT
-                 ": the energy grew %.3g-fold in 20 steps "
-                 "(dt = %g s, estimated critical dt = %g s); reduce the time step or use -newmark_beta 0.25",
-                 steps_, (double)(e / emax_), (double)dt, (double)dt_crit_);
-      emax_ = PetscMax(emax_, e);
-    }
+    if (steps_ % 20 == 0) PetscCall(WatchEnergy());
     PetscFunctionReturn(0);
   }
 
  private:
-  // a = (F - K (u + b ṽ) - a_R M_L ṽ) / ((1 + γΔt a_R) M_L), zero on constrained dofs.
-  PetscErrorCode Accelerations(Vec vtilde) {
+  // One pass over the arrays: u_{n+1} = u_n + Δt v_n + ½Δt² a_n and ṽ = v_n + (1-γ)Δt a_n (into v_).
+  // Constrained dofs first take the acceleration over the step that brings u_n to g(t_{n+1}),
+  // a_c = 2 (g - u_n - Δt v_n) / Δt² (zero for a held displacement at rest); the lumped mass does
+  // not couple it to the free dofs, which see g through K u only. Then u_c := g exactly.
+  PetscErrorCode Predict() {
+    const PetscReal dt = p_.dt, half = 0.5 * dt * dt, c = (1 - p_.gamma) * dt;
+    PetscInt rstart, n;
+    PetscScalar *u, *v, *a;
+    const PetscScalar *g;
     PetscFunctionBeginUser;
-    PetscCall(CurrentForce(work_));
+    PetscCall(VecGetOwnershipRange(u_, &rstart, nullptr));
+    PetscCall(VecGetLocalSize(u_, &n));
+    PetscCall(VecGetArray(u_, &u));
+    PetscCall(VecGetArray(v_, &v));
+    PetscCall(VecGetArray(a_, &a));
+    PetscCall(VecGetArrayRead(target_, &g));
+    const auto &con = solid_.ConstrainedDofs();
+    acon_.resize(con.size());
+    for (size_t k = 0; k < con.size(); ++k) {
+      const PetscInt j = con[k] - rstart;
+      a[j] = 2 * (g[j] - u[j] - dt * v[j]) / (dt * dt);
+      acon_[k] = a[j];
+    }
+    for (PetscInt i = 0; i < n; ++i) {
+      u[i] = dt * v[i] + half * a[i] + u[i];
+      v[i] += c * a[i];
+    }
+    for (PetscInt i : con) u[i - rstart] = g[i - rstart];  // exactly g, not g up to rounding
+    PetscCall(VecRestoreArrayRead(target_, &g));
+    PetscCall(VecRestoreArray(a_, &a));
+    PetscCall(VecRestoreArray(v_, &v));
+    PetscCall(VecRestoreArray(u_, &u));
+    PetscFunctionReturn(0);
+  }
+
+  // a = (F - K (u + b ṽ) - a_R M_L ṽ) / ((1 + γΔt a_R) M_L) on the free dofs, the step's a_c on the
+  // constrained ones; with `correct`, v := ṽ + γΔt a. One product with K, then one pass over the
+  // arrays, which also clears the external force for the next step.
+  PetscErrorCode Accelerations(Vec vtilde, bool correct) {
+    const PetscReal ar = p_.rayleigh_mass, scale = 1.0 / (1 + p_.gamma * p_.dt * ar), gdt = p_.gamma * p_.dt;
+    Vec ext = solid_.ExternalForce();
+    PetscInt rstart, n;
+    PetscScalar *a, *f, *v;
+    const PetscScalar *ku, *load = nullptr, *ml, *im;
+    PetscFunctionBeginUser;
+    // Forces added from any rank (SolidSurface::AddNodalForces) reach their owners here.
+    PetscCall(VecAssemblyBegin(ext));
+    PetscCall(VecAssemblyEnd(ext));
     if (p_.rayleigh_stiffness != 0) {
       PetscCall(VecWAXPY(work2_, p_.rayleigh_stiffness, vtilde, u_));  // u + b ṽ: one product with K
       PetscCall(MatMult(K_, work2_, aux_));
     } else {
       PetscCall(MatMult(K_, u_, aux_));
     }
-    PetscCall(VecAXPY(work_, -1.0, aux_));
-    if (p_.rayleigh_mass != 0) {
-      PetscCall(VecPointwiseMult(work2_, solid_.LumpedMass(), vtilde));
-      PetscCall(VecAXPY(work_, -p_.rayleigh_mass, work2_));
+    PetscCall(VecGetOwnershipRange(a_, &rstart, nullptr));
+    PetscCall(VecGetLocalSize(a_, &n));
+    PetscCall(VecGetArray(a_, &a));
+    PetscCall(VecGetArray(ext, &f));
+    PetscCall(VecGetArray(vtilde, &v));
+    PetscCall(VecGetArrayRead(aux_, &ku));
+    if (load_) PetscCall(VecGetArrayRead(load_, &load));
+    PetscCall(VecGetArrayRead(solid_.LumpedMass(), &ml));
+    PetscCall(VecGetArrayRead(inv_mass_, &im));
+    for (PetscInt i = 0; i < n; ++i) {
+      PetscScalar r = (load ? f[i] + load[i] : f[i]) - ku[i];
+      if (ar != 0) r += -ar * (ml[i] * v[i]);
+      a[i] = r * im[i] * scale;  // zero on the constrained dofs (im = 0 there)
+      f[i] = 0;
+      if (correct) v[i] += gdt * a[i];
     }
-    PetscCall(VecPointwiseMult(a_, work_, inv_mass_));
-    PetscCall(VecScale(a_, 1.0 / (1 + p_.gamma * p_.dt * p_.rayleigh_mass)));
     // Constrained dofs: the step's acceleration carries over (zero before the first step).
-    if (!acon_.empty()) {
-      PetscInt rstart;
-      PetscScalar *a;
-      PetscCall(VecGetOwnershipRange(a_, &rstart, nullptr));
-      PetscCall(VecGetArray(a_, &a));
-      size_t k = 0;
-      for (PetscInt i : solid_.ConstrainedDofs()) a[i - rstart] = acon_[k++];
-      PetscCall(VecRestoreArray(a_, &a));
+    const auto &con = solid_.ConstrainedDofs();
+    for (size_t k = 0; k < acon_.size(); ++k) {
+      const PetscInt j = con[k] - rstart;
+      a[j] = acon_[k];
+      if (correct) v[j] += gdt * a[j];
     }
-    PetscCall(ClearExternalForce());
+    PetscCall(VecRestoreArrayRead(inv_mass_, &im));
+    PetscCall(VecRestoreArrayRead(solid_.LumpedMass(), &ml));
+    if (load_) PetscCall(VecRestoreArrayRead(load_, &load));
+    PetscCall(VecRestoreArrayRead(aux_, &ku));
+    PetscCall(VecRestoreArray(vtilde, &v));
+    PetscCall(VecRestoreArray(ext, &f));
+    PetscCall(VecRestoreArray(a_, &a));
+    PetscFunctionReturn(0);
+  }
+
+  // The energy ½vᵀM_L v + ½uᵀKu must not grow 100-fold in 20 steps. K u_{n+1} is the step's own
+  // product when b = 0 (aux_); with the lumped mass, the kinetic part needs no product.
+  PetscErrorCode WatchEnergy() {
+    PetscReal ek = 0, es;
+    PetscInt n;
+    const PetscScalar *v, *ml;
+    PetscScalar d;
+    PetscFunctionBeginUser;
+    PetscCall(CheckFinite(u_, "displacement", steps_));
+    PetscCall(VecGetLocalSize(v_, &n));
+    PetscCall(VecGetArrayRead(v_, &v));
+    PetscCall(VecGetArrayRead(solid_.LumpedMass(), &ml));
+    for (PetscInt i = 0; i < n; ++i) ek += PetscRealPart(ml[i] * v[i] * v[i]);
+    PetscCall(VecRestoreArrayRead(solid_.LumpedMass(), &ml));
+    PetscCall(VecRestoreArrayRead(v_, &v));
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &ek, 1, MPIU_REAL, MPIU_SUM, solid_.Comm()));
+    if (p_.rayleigh_stiffness != 0) PetscCall(MatMult(K_, u_, aux_));
+    PetscCall(VecDot(u_, aux_, &d));
+    es = 0.5 * PetscRealPart(d);
+    const PetscReal e = 0.5 * ek + es;
+    PetscCheck(!(emax_ > 0 && e > 100 * emax_), solid_.Comm(), PETSC_ERR_FP,
+               "central difference unstable at step %" PetscInt_FMT
+               ": the energy grew %.3g-fold in 20 steps "
+               "(dt = %g s, estimated critical dt = %g s); reduce the time step or use -newmark_beta 0.25",
+               steps_, (double)(e / emax_), (double)p_.dt, (double)dt_crit_);
+    emax_ = PetscMax(emax_, e);
     PetscFunctionReturn(0);
   }
 

@@ -591,3 +591,87 @@ TEST(FemCentralDifference, StiffnessDampingLowersTheCriticalStep) {
   EXPECT_NE(lbfe::fem::CreateIntegrator(solid, p, nullptr, &ti), 0);
   PetscPopErrorHandler();
 }
+
+// a := (F - K (u + b w) - a_R M_L w) / ((1 + γΔt a_R) M_L), zero on the constrained dofs: the
+// central difference's acceleration, written with Vec operations of its own.
+void ReferenceAcceleration(const ElasticSolid &solid, const lbfe::fem::NewmarkParameters &p, Vec F, Vec u, Vec w,
+                           Vec a) {
+  Vec x, r;
+  VecDuplicate(u, &x);
+  VecDuplicate(u, &r);
+  VecWAXPY(x, p.rayleigh_stiffness, w, u);
+  MatMult(solid.Stiffness(), x, r);
+  VecAYPX(r, -1.0, F);
+  VecPointwiseMult(x, solid.LumpedMass(), w);
+  VecAXPY(r, -p.rayleigh_mass, x);
+  VecPointwiseDivide(a, r, solid.LumpedMass());
+  VecScale(a, 1.0 / (1 + p.gamma * p.dt * p.rayleigh_mass));
+  solid.ZeroConstrained(a);
+  VecDestroy(&x);
+  VecDestroy(&r);
+}
+
+PetscReal RelativeDifference(Vec x, Vec ref) {
+  Vec d;
+  PetscReal nd, nr;
+  VecDuplicate(x, &d);
+  VecWAXPY(d, -1.0, ref, x);
+  VecNorm(d, NORM_INFINITY, &nd);
+  VecNorm(ref, NORM_INFINITY, &nr);
+  VecDestroy(&d);
+  return nd / nr;
+}
+
+// The central difference's step (its vector updates fused into passes over the arrays) is the
+// scheme of newmark.h on every dof: from a random state, with a load, an external force for the
+// first step only, mass and stiffness damping and a clamped face, one step's u, v and a match the
+// formulas evaluated with Vec operations to 1e-13, and the external force is consumed.
+TEST(FemCentralDifference, StepIsTheSchemeOnEveryDof) {
+  ElasticSolid solid;
+  LoadCube(&solid);
+  ASSERT_EQ(solid.AddDirichlet(21, {true, true, true}), 0);
+  PetscReal omega;
+  ASSERT_EQ(lbfe::fem::EstimateMaxFrequency(solid, &omega), 0);
+  lbfe::fem::NewmarkParameters p;
+  p.beta = 0, p.gamma = 0.5;
+  p.rayleigh_stiffness = 0.2 / omega;
+  p.rayleigh_mass = 0.05 * omega;
+  p.dt = 0.5 * lbfe::fem::CentralDifferenceCriticalStep(omega, p.rayleigh_stiffness);
+  Vec F, ext, u0, v0, a0, u1, vt, v1, a1, g;
+  solid.CreateVector(&F);
+  const PetscReal t[3] = {0, 1e5, -1e5};
+  ASSERT_EQ(solid.AddTraction(22, t, F), 0);
+  for (Vec *x : {&ext, &u0, &v0, &a0, &u1, &vt, &v1, &a1, &g}) solid.CreateVector(x);
+  PetscRandom rnd;
+  PetscRandomCreate(PETSC_COMM_WORLD, &rnd);
+  PetscRandomSetSeed(rnd, 7);
+  PetscRandomSeed(rnd);
+  VecSetRandom(u0, rnd);
+  VecScale(u0, 1e-6);
+  VecSetRandom(v0, rnd);
+  VecScale(v0, 1e-6 * omega);
+  VecSetRandom(ext, rnd);
+  PetscRandomDestroy(&rnd);
+  std::unique_ptr<lbfe::fem::TimeIntegrator> ti;
+  ASSERT_EQ(lbfe::fem::CreateIntegrator(solid, p, F, &ti), 0);
+  ASSERT_EQ(ti->Initialize(u0, v0), 0);
+  solid.ZeroConstrained(v0);  // held dofs start at rest
+  ReferenceAcceleration(solid, p, F, u0, v0, a0);
+  EXPECT_LT(RelativeDifference(ti->Acceleration(), a0), 1e-13);
+  VecAXPY(solid.ExternalForce(), 1.0, ext);
+  ASSERT_EQ(ti->Step(), 0);
+  // u1 = u0 + Δt v0 + ½Δt² a0, ṽ = v0 + ½Δt a0, a1 from F + ext at (u1, ṽ), v1 = ṽ + ½Δt a1.
+  VecWAXPY(u1, p.dt, v0, u0);
+  VecAXPY(u1, 0.5 * p.dt * p.dt, a0);
+  VecWAXPY(vt, 0.5 * p.dt, a0, v0);
+  VecWAXPY(g, 1.0, F, ext);
+  ReferenceAcceleration(solid, p, g, u1, vt, a1);
+  VecWAXPY(v1, 0.5 * p.dt, a1, vt);
+  EXPECT_LT(RelativeDifference(ti->Displacement(), u1), 1e-13);
+  EXPECT_LT(RelativeDifference(ti->Velocity(), v1), 1e-13);
+  EXPECT_LT(RelativeDifference(ti->Acceleration(), a1), 1e-13);
+  PetscReal left;
+  VecNorm(solid.ExternalForce(), NORM_INFINITY, &left);
+  EXPECT_EQ(left, 0.0) << "the step consumed the external force";
+  for (Vec *x : {&F, &ext, &u0, &v0, &a0, &u1, &vt, &v1, &a1, &g}) VecDestroy(x);
+}
