@@ -92,6 +92,7 @@ class CompressionScene : public Scene {
   PetscErrorCode ReportDryStrain(RunContext &ctx, const std::vector<double> &uz);
   PetscErrorCode Relax(RunContext &ctx, fem::ElasticSolid &solid, fem::SolidSurface &surface, double stress, Vec u,
                        std::vector<double> *uz);
+  PetscErrorCode DryPseudoTime(RunContext &ctx, fem::NewmarkParameters *np) const;
   PetscErrorCode PreloadedStart(fem::ElasticSolid &solid, fem::SolidSurface &surface, contact::SolidContact &contact,
                                 fem::TimeIntegrator &integrator);
   PetscErrorCode PermeabilityRun(RunContext &ctx);
@@ -118,6 +119,8 @@ class CompressionScene : public Scene {
   PetscReal run_time_ = 1.0, ramp_time_ = 0.3, margin_ = 1.0, permeability_ = 0, static_modulus_ = 0, preload_ = 2e-4;
   PetscReal gamma_ = 0.5, stiffness_damping_ = 0.0, dry_damping_ = 0.005, tangent_scale_ = 4.0;
   PetscInt dry_max_steps_ = 20000, tangent_interval_ = 1, integrator_choice_ = 0;
+  PetscInt dry_relaxation_ = 0;  // 0: from the column's lowest mode, 1: legacy (fixed step and damping)
+  PetscReal dry_step_ = 0.3, dry_rtol_ = 1e-6, dry_tangent_scale_ = 1.5;
   PetscBool implicit_ = PETSC_TRUE, predictor_ = PETSC_TRUE;
   PetscReal felt_d_ = 0, felt_E_ = 0, felt_mu_ = 0;
   PetscInt plate_ = 0;  // scenes::PlateMode: none, permeable, impermeable
@@ -187,6 +190,21 @@ PetscErrorCode CompressionScene::ReadOptions(RunContext &ctx) {
       opts.Real("-static_modulus", "E_static/E_f if known (0: run the dry static compression)", &static_modulus_, 0));
   PetscCall(opts.Real("-dry_damping", "dry relaxation: mass-proportional damping (1/step)", &dry_damping_, 0, 1));
   PetscCall(opts.Int("-dry_max_steps", "dry relaxation: step limit", &dry_max_steps_, 100));
+  PetscCall(opts.Choice("-dry_relaxation",
+                        "dry relaxation: mode (pseudo-time step -dry_step/omega_1 and critical damping from the "
+                        "column's estimated lowest mode omega_1, dissipative Newmark gamma = 1) or legacy (unit "
+                        "steps, damping -dry_damping, -newmark_gamma; ~4000 steps)",
+                        {"mode", "legacy"}, &dry_relaxation_));
+  PetscCall(opts.Real("-dry_step", "dry relaxation (mode): the pseudo-time step times the lowest mode's frequency",
+                      &dry_step_, 0.01, 3));
+  PetscCall(opts.Real("-dry_rtol",
+                      "dry relaxation (mode): at rest when the distance still to go, estimated from the layers' "
+                      "last moves and their decay, is below this times the top layer's displacement",
+                      &dry_rtol_, 1e-12, 1e-3));
+  PetscCall(opts.Real("-dry_tangent_scale",
+                      "dry relaxation (mode): the implicit contact spring over the lumped contact tangent (the "
+                      "saturated run's is -contact_tangent_scale)",
+                      &dry_tangent_scale_, 1, 100));
   PetscCall(opts.Int("-contact_tangent_interval",
                      "FE steps between checks of the implicit contact tangent (refreshed when it outgrows the spring)",
                      &tangent_interval_, 1));
@@ -357,11 +375,52 @@ PetscErrorCode CompressionScene::Run(RunContext &ctx) {
   PetscFunctionReturn(0);
 }
 
-// The dry stack under the same load and contact law, to rest: damped Newmark (mass-proportional
-// damping -dry_damping) with the contact implicit, until the top layer's displacement changes by
-// less than 1e-6 of itself over 100 steps. (ContactStatics, the fixed-point solve the hertz scene
-// uses, stalls here: the faceted crossings of coarse fibres switch their contact sets between
-// iterations, which damped dynamics rides through.) `u` holds the start and returns the rest state.
+// The dry relaxation's pseudo-time (the rest state does not depend on the mass or the damping).
+// mode (default): the column's lowest mode, a fixed-free column of the beam estimate's modulus
+// M_est (= -compressibility rho_f c_s^2, ChooseStiffness) and density rho_s (1 - n), omega_1 =
+// (pi / 2H) sqrt(M_est / (rho_s (1 - n))), sets the step -dry_step / omega_1 and a critical mass
+// damping 2 omega_1; Newmark gamma = 1 (beta = 9/16) damps the modes the large step does not
+// resolve (spectral radius 1/3 for omega dt >> 1), which trapezoidal Newmark leaves ringing.
+// legacy: unit steps of a solid of the fluid's density (dt = sqrt(rho_s/rho_f)), damping
+// -dry_damping per step, -newmark_gamma: ~4000 steps.
+PetscErrorCode CompressionScene::DryPseudoTime(RunContext &ctx, fem::NewmarkParameters *np) const {
+  PetscFunctionBeginUser;
+  if (dry_relaxation_ == 1) {
+    np->dt = std::sqrt(density_ratio_);
+    np->gamma = gamma_;
+    np->rayleigh_mass = dry_damping_ / np->dt;
+  } else {
+    const double m_est = compressibility_ * fluid_.rho0 / 3.0, rho = material_.rho * (1 - geom_.porosity);
+    const double omega = M_PI / (2 * geom_.Height()) * std::sqrt(m_est / rho);
+    np->dt = dry_step_ / omega;
+    np->gamma = 1.0;
+    np->rayleigh_mass = 2 * omega;
+    ctx.summary.Derived("dry_lowest_mode_estimate", omega);
+  }
+  np->beta = 0.25 * (np->gamma + 0.5) * (np->gamma + 0.5);
+  ctx.summary.Derived("dry_pseudo_dt", np->dt);
+  PetscFunctionReturn(0);
+}
+
+// The distance still to go of an iteration that converges geometrically, from its last moves
+// (largest layer displacement change per step): m_n rho / (1 - rho), rho the mean decay factor of
+// the moves over the last 10 steps. Infinite while it is not yet decaying (or before 20 steps).
+static double RestEstimate(const std::vector<double> &moves) {
+  const size_t n = moves.size(), span = 10;
+  if (n < 20 || moves[n - 1 - span] <= 0) return INFINITY;
+  const double rho = std::pow(moves[n - 1] / moves[n - 1 - span], 1.0 / span);
+  return rho < 1 ? moves[n - 1] * rho / (1 - rho) : INFINITY;
+}
+
+// The dry stack under the same load and contact law, to rest: damped Newmark in pseudo-time
+// (DryPseudoTime) with the contact implicit, until it stops moving: with -dry_relaxation mode, when
+// the distance still to go (RestEstimate of the layers' moves) is below -dry_rtol of the top
+// layer's displacement; legacy, when the top layer moves less than 1e-6 of itself over 100 steps
+// (at its decay of ~0.25 % a step, ~4.5e-6 still to go). Each step is a fixed-point iteration of
+// the contact spring against the true tangent, which sets the step count more than the step does
+// (docs/compression.md). (ContactStatics, the fixed-point solve the hertz scene uses, stalls here:
+// the faceted crossings of coarse fibres switch their contact sets between iterations, which damped
+// dynamics rides through.) `u` holds the start and returns the rest state.
 PetscErrorCode CompressionScene::Relax(RunContext &ctx, fem::ElasticSolid &solid, fem::SolidSurface &surface,
                                        double stress, Vec u, std::vector<double> *uz) {
   contact::SolidContact contact;
@@ -370,47 +429,56 @@ PetscErrorCode CompressionScene::Relax(RunContext &ctx, fem::ElasticSolid &solid
   std::unique_ptr<fem::TimeIntegrator> integrator;
   Vec F;
   PetscFunctionBeginUser;
+  const double t0 = MPI_Wtime();
   PetscCall(ContactSetupFor(false, &setup));
   PetscCall(contact.Setup(surface, setup, [](PetscInt tag) { return tag >= 1001 && tag < 2000; }));
   PetscCall(solid.CreateVector(&F));
   PetscCall(scenes::AddColumnLoad(solid, geom_, stress, F));
-  // Pseudo-time: the rest state does not depend on the mass, so the step is sqrt(rho_s/rho_f) (the
-  // relaxation of a solid of the fluid's density at unit steps, whatever -density_ratio is).
   fem::NewmarkParameters np;
-  np.dt = std::sqrt(density_ratio_);
-  np.gamma = gamma_;
-  np.beta = 0.25 * (gamma_ + 0.5) * (gamma_ + 0.5);
-  np.rayleigh_mass = dry_damping_ / np.dt;
+  PetscCall(DryPseudoTime(ctx, &np));
   PetscCall(fem::CreateIntegrator(solid, np, F, &integrator));
   PetscCall(integrator->Initialize(u, nullptr));
   PetscCall(surface.Update(*integrator));
-  PetscCall(implicit.Setup(solid, *integrator, contact, tangent_interval_, tangent_scale_));
+  const bool legacy = dry_relaxation_ == 1;
+  PetscCall(
+      implicit.Setup(solid, *integrator, contact, tangent_interval_, legacy ? tangent_scale_ : dry_tangent_scale_));
   // At u_n, not the predictor: the dry relaxation is pseudo-time, and the spring's dashpot helps it to
   // rest (with the predictor a staggered n = 0.75, d = 4 stack did not come to rest in 20000 steps).
   implicit.SetPredictor(false);
-  double previous = 0;
+  const PetscInt every = legacy ? 100 : 1;
+  std::vector<double> previous(geom_.layers, 0.0), moves;
   PetscInt step = 0;
   bool rest = false;
   for (step = 1; step <= dry_max_steps_ && !rest; ++step) {
     PetscCall(implicit.BeforeStep());
     PetscCall(integrator->Step());
     PetscCall(surface.Update(*integrator));
-    if (step % 100) continue;
+    if (step % every) continue;
     PetscCall(scenes::LayerDisplacements(solid, geom_, integrator->Displacement(), uz));
     PetscCheck(std::isfinite(uz->back()), ctx.comm, PETSC_ERR_FP,
                "compression: the dry relaxation diverged at step %" PetscInt_FMT "; raise -contact_sigma", step);
-    rest = step > 200 && std::fabs(uz->back() - previous) <= 1e-6 * std::fabs(uz->back());
-    previous = uz->back();
+    double change = 0;
+    for (size_t k = legacy ? uz->size() - 1 : 0; k < uz->size(); ++k)
+      change = std::fmax(change, std::fabs((*uz)[k] - previous[k]));
+    previous = *uz;
+    if (legacy) {
+      rest = step > 200 && change <= 1e-6 * std::fabs(uz->back());
+      continue;
+    }
+    moves.push_back(change);
+    rest = RestEstimate(moves) <= dry_rtol_ * std::fabs(uz->back());
   }
   PetscCheck(rest, ctx.comm, PETSC_ERR_NOT_CONVERGED,
              "compression: the dry stack did not come to rest in %" PetscInt_FMT
-             " steps (top layer still moving); raise -dry_max_steps or -dry_damping",
+             " steps (top layer still moving); raise -dry_max_steps, or -dry_damping with -dry_relaxation legacy",
              dry_max_steps_);
   PetscCall(VecCopy(integrator->Displacement(), u));
   PetscCall(PetscPrintf(ctx.comm,
-                        "compression: dry stack at rest under sigma/E_f = %.4g: top layer %.4g, %" PetscInt_FMT
-                        " steps, smallest gap %.3g, %" PetscInt_FMT " probes in contact\n",
-                        stress / E_, uz->back(), step, contact.Totals().min_gap, contact.Totals().active));
+                        "compression: dry stack at rest under sigma/E_f = %.4g: top layer %.6g, %" PetscInt_FMT
+                        " steps (%.3g s, %" PetscInt_FMT " tangent refreshes), smallest gap %.3g, %" PetscInt_FMT
+                        " probes in contact\n",
+                        stress / E_, uz->back(), step - 1, MPI_Wtime() - t0, implicit.Refreshes(),
+                        contact.Totals().min_gap, contact.Totals().active));
   ctx.summary.Derived("dry_min_gap", contact.Totals().min_gap);
   PetscCall(VecDestroy(&F));
   PetscFunctionReturn(0);
