@@ -18,8 +18,8 @@ class ExplicitContact {
   ~ExplicitContact();
   // `integrator` must be the central difference (beta = 0). Collective.
   PetscErrorCode Setup(fem::ElasticSolid &solid, fem::TimeIntegrator &integrator, SolidContact &contact);
-  // Collective; call once before each integrator step, with the surface updated to its state.
-  // Leaves the surface at the integrator's state again.
+  // Collective; call once before each integrator step. The contact geometry comes from u_{n+1}
+  // and the half-step velocity directly (SolidContact::ApplyAt): the surface is left as it is.
   PetscErrorCode BeforeStep();
 
  private:

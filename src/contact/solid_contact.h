@@ -2,8 +2,9 @@
 // and v, as of the surface's last Update) against itself and rigid planes, the forces added into
 // the solid's external force for its next step (SurfaceContact does the geometry).
 //
-// Parallel: every rank gathers the whole contact surface (SolidSurface::GatherAll, one collective
-// per evaluation) and probes only the triangles it owns; the forces reach the vertices' owners in
+// Parallel: every rank holds the whole contact surface (its topology from SolidSurface::GatherAll
+// once, at Setup; the displacements and velocities gathered per evaluation) and probes only the
+// triangles it owns; the forces reach the vertices' owners in
 // the solid's next step, like the fluid's. Each probe is evaluated once, on one rank, with the
 // same arithmetic whatever the partition: 1 and 2 ranks give the same forces up to the order in
 // which a vertex's contributions are summed (round-off). The gather costs O(contact surface) per
@@ -32,6 +33,10 @@ struct ContactTotals {
 
 class SolidContact {
  public:
+  SolidContact() = default;
+  ~SolidContact();
+  SolidContact(const SolidContact &) = delete;
+  SolidContact &operator=(const SolidContact &) = delete;
   // `takes_part(face_tag)`: whether a boundary triangle with that tag is a contact surface (null:
   // every one). Computes the surface's mean curvature from the reference positions. Collective.
   PetscErrorCode Setup(fem::SolidSurface &surface, const ContactSetup &setup,
@@ -40,6 +45,9 @@ class SolidContact {
   // external force (for its next step, unless `to_solid` is false) and, when `force` is given, into
   // `force` too (assembled).
   PetscErrorCode Apply(Vec force = nullptr, bool to_solid = true);
+  // Collective. The same at displacement u and velocity v (vectors of the solid's layout) instead
+  // of the surface's state, which stays as it is (no SolidSurface::Update).
+  PetscErrorCode ApplyAt(Vec u, Vec v, Vec force = nullptr, bool to_solid = true);
   // Collective. Adds the lumped contact tangent of the last Apply into A (3x3 blocks on the vertex
   // dofs; the blocks must be in A's pattern, as the diagonal blocks of the stiffness are).
   PetscErrorCode AddTangent(Mat A, double scale = 1.0) const;
@@ -56,7 +64,11 @@ class SolidContact {
   double Seconds() const { return seconds_; }
 
  private:
+  PetscErrorCode GatherTopology();
   PetscErrorCode Gather();
+  PetscErrorCode GatherFrom(Vec u, Vec v);
+  PetscErrorCode Evaluate(Vec force, bool to_solid);
+  PetscErrorCode SumTotals();
 
   MPI_Comm comm_ = MPI_COMM_NULL;
   PetscMPIInt rank_ = 0;
@@ -71,6 +83,13 @@ class SolidContact {
   std::vector<PetscInt> vertex_body_;  // per snapshot vertex
   PetscInt nbodies_ = 0;
   std::vector<double> forces_;
+  // The per-evaluation gather: surface vertex i of rank r's Vertices() is snapshot vertex
+  // gathered_index_[offset_r + i] (all ranks' lists concatenated; counts_, displs_ in doubles).
+  std::vector<PetscInt> gathered_index_;
+  std::vector<PetscMPIInt> counts_, displs_;
+  std::vector<double> send_, received_, sums_;
+  VecScatter to_all_ = nullptr;  // the solid's layout -> every snapshot vertex (ApplyAt)
+  Vec all_u_ = nullptr, all_v_ = nullptr;
   double max_curvature_ = 0;
   double seconds_ = 0;
 };

@@ -111,6 +111,7 @@ PetscErrorCode SurfaceContact::Setup(MPI_Comm comm, const ContactSetup &setup) {
   PetscFunctionBeginUser;
   comm_ = comm;
   setup_ = setup;
+  layout_x_.clear();  // the next Evaluate lays out afresh
   PetscCheck(setup.probe_spacing > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "contact probe spacing %g must be positive",
              setup.probe_spacing);
   PetscCheck(setup.depth > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "contact search depth %g must be positive", setup.depth);
@@ -234,73 +235,166 @@ void SurfaceContact::Candidates(const Vec3 &lo, const Vec3 &hi, std::vector<Pets
 }
 
 // The candidates hold while no vertex has moved more than half the slack since they were found
-// (two surfaces then have closed by at most the slack).
+// (two surfaces then have closed by at most the slack) and every live triangle still has the
+// probes it had (its subdivisions follow its edge lengths).
 bool SurfaceContact::LayoutStale(const ContactGeometry &g) const {
-  if (layout_x_.size() != g.x.size() || cached_.size() != g.tri.size()) return true;
+  if (layout_x_.size() != g.x.size() || layout_tris_ != g.tri.size()) return true;
   const double limit = 0.25 * Slack() * Slack();
   for (size_t i = 0; i < g.x.size(); ++i) {
     const Vec3 d = Sub(g.x[i], layout_x_[i]);
     if (Dot(d, d) > limit) return true;
   }
+  const double turn = 0.5 * Slack() / RayLength();
+  for (const LiveTriangle &lt : live_) {
+    const auto &v = g.tri[lt.tri];
+    const Vec3 &x0 = g.x[v[0]], &x1 = g.x[v[1]], &x2 = g.x[v[2]];
+    if (Subdivisions(std::max({Norm(Sub(x1, x0)), Norm(Sub(x2, x1)), Norm(Sub(x0, x2))})) != lt.ns) return true;
+    if (Dot(lt.normal, lt.normal) == 0) continue;
+    const Vec3 nn = Cross(Sub(x1, x0), Sub(x2, x0));
+    const double len = Norm(nn);
+    if (len <= 0) return true;
+    const Vec3 d{nn[0] / len - lt.normal[0], nn[1] / len - lt.normal[1], nn[2] / len - lt.normal[2]};
+    if (Dot(d, d) > turn * turn) return true;
+  }
+  return false;
+}
+
+// Whether a plane has moved by more than half the slack, turned, or come or gone since the
+// plane layout.
+bool SurfaceContact::PlanesMoved() const {
+  if (layout_planes_.size() != setup_.planes.size()) return true;
+  for (size_t i = 0; i < layout_planes_.size(); ++i) {
+    const Plane &p = setup_.planes[i], &q = layout_planes_[i];
+    if (p.normal != q.normal || std::fabs(p.offset - q.offset) > 0.5 * Slack()) return true;
+  }
   return false;
 }
 
 // Targets placed and binned, and each probing triangle's candidates: the targets of other bodies
-// whose boxes meet its box grown by the reach, the depth and the slack (found through the bins).
+// whose boxes meet its box grown by the ray length and 1.5 slack (found through the bins), then
+// per probe those that meet its ray's box (LayoutProbes).
 void SurfaceContact::Layout(const ContactGeometry &g) {
+  box_.resize(g.tri.size());
+  for (size_t t = 0; t < g.tri.size(); ++t) {
+    const auto &v = g.tri[t];
+    for (int a = 0; a < 3; ++a) {
+      box_[t][a] = std::min({g.x[v[0]][a], g.x[v[1]][a], g.x[v[2]][a]});
+      box_[t][3 + a] = std::max({g.x[v[0]][a], g.x[v[1]][a], g.x[v[2]][a]});
+    }
+  }
   BuildGrid(g);
-  const double grow = std::max(setup_.law.Reach(), setup_.depth) + Slack();
-  cached_.assign(g.tri.size(), {});
+  const double grow = RayLength() + 1.5 * Slack();
+  live_.clear();
+  live_items_.clear();
+  live_probes_.clear();
+  probe_items_.clear();
+  std::vector<PetscInt> items;
   for (size_t t = 0; t < g.tri.size(); ++t) {
     if (!g.probe[t]) continue;
-    const auto &v = g.tri[t];
     Vec3 lo, hi;
     for (int a = 0; a < 3; ++a) {
-      lo[a] = std::min({g.x[v[0]][a], g.x[v[1]][a], g.x[v[2]][a]}) - grow;
-      hi[a] = std::max({g.x[v[0]][a], g.x[v[1]][a], g.x[v[2]][a]}) + grow;
+      lo[a] = box_[t][a] - grow;
+      hi[a] = box_[t][3 + a] + grow;
     }
     Candidates(lo, hi, &scratch_);
+    items.clear();
     for (PetscInt item : scratch_) {
       const PetscInt b = targets_[item].tri;
       if (g.body[b] == g.body[t]) continue;
-      // The bins are coarse: keep the targets whose own box (box_, of this evaluation) meets.
+      // The bins are coarse: keep the targets whose own box meets.
       const Vec3 &sh = targets_[item].shift;
       bool meets = true;
       for (int a = 0; a < 3 && meets; ++a) meets = box_[b][a] + sh[a] <= hi[a] && box_[b][3 + a] + sh[a] >= lo[a];
-      if (meets) cached_[t].push_back(item);
+      if (meets) items.push_back(item);
     }
+    if (!items.empty()) LayoutProbes(g, static_cast<PetscInt>(t), items);
   }
+  std::vector<char> used(g.tri.size(), 0);
+  used_targets_.clear();
+  for (PetscInt item : live_items_)
+    if (!used[targets_[item].tri]) used[targets_[item].tri] = 1, used_targets_.push_back(targets_[item].tri);
+  normal_.resize(g.tri.size());
   layout_x_ = g.x;
+  layout_tris_ = g.tri.size();
   ++layouts_;
 }
 
-// The facing triangles of other bodies whose boxes meet the box swept by triangle t's rays
-// (direction n), among the layout's candidates, as ray targets: for a fixed direction d the
+// Triangle t as a live triangle: of its candidate `items`, those of each probe whose box meets
+// the box of the probe's ray (from -depth to +reach along the normal) grown by 1.5 slack, at the
+// layout. While the layout holds every point of the ray has moved by at most the slack (half of
+// it the probe's, the rest the normal's turn) and every target point by at most half of it, so no
+// probe can hit a target it does not list. A degenerate triangle lists all within the ray length.
+void SurfaceContact::LayoutProbes(const ContactGeometry &g, PetscInt t, const std::vector<PetscInt> &items) {
+  const auto &v = g.tri[t];
+  const Vec3 &x0 = g.x[v[0]], &x1 = g.x[v[1]], &x2 = g.x[v[2]];
+  const double reach = setup_.law.Reach(), depth = setup_.depth, grow = 1.5 * Slack();
+  LiveTriangle lt;
+  lt.tri = t;
+  lt.ns = Subdivisions(std::max({Norm(Sub(x1, x0)), Norm(Sub(x2, x1)), Norm(Sub(x0, x2))}));
+  const Vec3 nn = Cross(Sub(x1, x0), Sub(x2, x0));
+  const double len = Norm(nn);
+  lt.normal = len > 0 ? Vec3{nn[0] / len, nn[1] / len, nn[2] / len} : Vec3{0, 0, 0};
+  Vec3 ray_lo, ray_hi;  // the ray's extent about its probe
+  for (int a = 0; a < 3; ++a) {
+    ray_lo[a] = len > 0 ? std::min(-depth * lt.normal[a], reach * lt.normal[a]) - grow : -RayLength() - grow;
+    ray_hi[a] = len > 0 ? std::max(-depth * lt.normal[a], reach * lt.normal[a]) + grow : RayLength() + grow;
+  }
+  lt.item_begin = static_cast<PetscInt>(live_items_.size());
+  live_items_.insert(live_items_.end(), items.begin(), items.end());
+  lt.item_end = static_cast<PetscInt>(live_items_.size());
+  lt.probe_begin = static_cast<PetscInt>(live_probes_.size());
+  const std::vector<Vec3> &weights = ProbeWeights(lt.ns);
+  for (size_t k = 0; k < weights.size(); ++k) {
+    const ProbePoint pp = Interpolate(g, v, weights[k]);
+    LiveProbe lp{static_cast<PetscInt>(k), static_cast<PetscInt>(probe_items_.size()), 0};
+    for (size_t j = 0; j < items.size(); ++j) {
+      const PetscInt b = targets_[items[j]].tri;
+      const Vec3 &sh = targets_[items[j]].shift;
+      bool meets = true;
+      for (int a = 0; a < 3 && meets; ++a)
+        meets = box_[b][a] + sh[a] <= pp.x[a] + ray_hi[a] && box_[b][3 + a] + sh[a] >= pp.x[a] + ray_lo[a];
+      if (meets) probe_items_.push_back(static_cast<PetscInt>(j));
+    }
+    lp.end = static_cast<PetscInt>(probe_items_.size());
+    if (lp.end > lp.begin) live_probes_.push_back(lp);
+  }
+  lt.probe_end = static_cast<PetscInt>(live_probes_.size());
+  if (lt.probe_end > lt.probe_begin) live_.push_back(lt);
+}
+
+// The (probing triangle, plane) pairs whose lowest vertex lies within the reach and the slack of
+// the plane: while vertices and planes have moved less than half the slack, no other pair can
+// come within reach.
+void SurfaceContact::LayoutPlanes(const ContactGeometry &g) {
+  near_.clear();
+  const double limit = setup_.law.Reach() + Slack();
+  for (size_t t = 0; t < g.tri.size(); ++t) {
+    if (!g.probe[t]) continue;
+    const auto &v = g.tri[t];
+    for (size_t ip = 0; ip < setup_.planes.size(); ++ip) {
+      const Plane &pl = setup_.planes[ip];
+      const double lowest =
+          std::min({Dot(pl.normal, g.x[v[0]]), Dot(pl.normal, g.x[v[1]]), Dot(pl.normal, g.x[v[2]])}) - pl.offset;
+      if (lowest <= limit) near_.push_back({static_cast<PetscInt>(t), ip});
+    }
+  }
+  layout_planes_ = setup_.planes;
+}
+
+// The facing targets among the live triangle's candidates as ray targets (rays_, one per item,
+// item -1 where it does not face or the rays run parallel to it): for a fixed direction d the
 // ray-triangle test's quantities (Möller & Trumbore 1997) reduce to three dot products with the offset o - a per probe,
 //   u = (o - a) . (d x e2) / det,  v = (o - a) . (e1 x d) / det,  t = (o - a) . (e1 x e2) / det,
 // det = e1 . (d x e2), so P, Q, R are worked out once per triangle pair, not once per probe.
-void SurfaceContact::FacingTargets(const ContactGeometry &g, PetscInt t, const Vec3 &n) {
-  const auto &v = g.tri[t];
-  const Vec3 &x0 = g.x[v[0]], &x1 = g.x[v[1]], &x2 = g.x[v[2]];
-  const double reach = setup_.law.Reach(), depth = setup_.depth;
-  Vec3 lo, hi;
-  for (int a = 0; a < 3; ++a) {
-    const double l = std::min({x0[a], x1[a], x2[a]}), h = std::max({x0[a], x1[a], x2[a]});
-    lo[a] = l + std::min(-depth * n[a], reach * n[a]);
-    hi[a] = h + std::max(-depth * n[a], reach * n[a]);
-  }
-  rays_.clear();
-  for (PetscInt item : cached_[t]) {
-    const PetscInt b = targets_[item].tri;
+void SurfaceContact::FacingTargets(const ContactGeometry &g, const LiveTriangle &lt, const Vec3 &n) {
+  rays_.resize(lt.item_end - lt.item_begin);
+  for (PetscInt i = lt.item_begin; i < lt.item_end; ++i) {
+    RayTarget &r = rays_[i - lt.item_begin];
+    const PetscInt item = live_items_[i], b = targets_[item].tri;
+    r.item = -1;
     if (Dot(normal_[b], n) >= 0) continue;
     const auto &u = g.tri[b];
     const Vec3 &sh = targets_[item].shift;
-    const auto &bb = box_[b];
-    bool meets = true;
-    for (int a = 0; a < 3 && meets; ++a) meets = bb[a] + sh[a] <= hi[a] && bb[3 + a] + sh[a] >= lo[a];
-    if (!meets) continue;
-    RayTarget r;
-    r.item = item;
     r.a = Add(g.x[u[0]], sh);
     const Vec3 e1 = Sub(Add(g.x[u[1]], sh), r.a), e2 = Sub(Add(g.x[u[2]], sh), r.a);
     const Vec3 pv = Cross(n, e2);
@@ -313,18 +407,20 @@ void SurfaceContact::FacingTargets(const ContactGeometry &g, PetscInt t, const V
       r.Q[a] = q[a] * inv;
       r.R[a] = rr[a] * inv;
     }
-    rays_.push_back(r);
+    r.item = item;
   }
 }
 
-// The nearest target hit by the ray from p along the facing direction within [-depth, reach]:
-// its index in rays_ (-1: none), the gap and the hit's barycentric weights.
-PetscInt SurfaceContact::NearestHit(const Vec3 &p, double *gap, Vec3 *weights) const {
+// The nearest of probe lp's candidates hit by the ray from p along the facing direction within
+// [-depth, reach]: its position in rays_ (-1: none), the gap and the hit's barycentric weights.
+PetscInt SurfaceContact::NearestHit(const Vec3 &p, const LiveProbe &lp, double *gap, Vec3 *weights) const {
   const double reach = setup_.law.Reach(), depth = setup_.depth;
   double best = PETSC_MAX_REAL;
   PetscInt hit = -1;
-  for (size_t k = 0; k < rays_.size(); ++k) {
+  for (PetscInt j = lp.begin; j < lp.end; ++j) {
+    const PetscInt k = probe_items_[j];
     const RayTarget &r = rays_[k];
+    if (r.item < 0) continue;
     const Vec3 tv = Sub(p, r.a);
     const double s = Dot(tv, r.R);
     if (s < -depth || s > reach || s >= best) continue;
@@ -333,30 +429,32 @@ PetscInt SurfaceContact::NearestHit(const Vec3 &p, double *gap, Vec3 *weights) c
     const double w = Dot(tv, r.Q);
     if (w < 0 || u + w > 1) continue;
     best = s;
-    hit = (PetscInt)k;
+    hit = k;
     *weights = {1 - u - w, u, w};
   }
   *gap = best;
   return hit;
 }
 
-void SurfaceContact::ProbeTriangle(const ContactGeometry &g, PetscInt t, ContactResult *out, bool tangent) {
-  const auto &v = g.tri[t];
+void SurfaceContact::ProbeTriangle(const ContactGeometry &g, const LiveTriangle &lt, ContactResult *out, bool tangent) {
+  const auto &v = g.tri[lt.tri];
   const Vec3 &x0 = g.x[v[0]], &x1 = g.x[v[1]], &x2 = g.x[v[2]];
   const Vec3 nn = Cross(Sub(x1, x0), Sub(x2, x0));
   const double twice_area = Norm(nn);
   if (twice_area <= 0) return;
   const Vec3 n{nn[0] / twice_area, nn[1] / twice_area, nn[2] / twice_area};
-  FacingTargets(g, t, n);
-  if (rays_.empty()) return;
+  FacingTargets(g, lt, n);
   double area;
   const PetscInt ns = ProbeSubdivisions(x0, x1, x2, twice_area, &area);
-  for (const Vec3 &w : ProbeWeights(ns)) {
+  const std::vector<Vec3> &weights = ProbeWeights(ns);
+  for (PetscInt ip = lt.probe_begin; ip < lt.probe_end; ++ip) {
+    const LiveProbe &lp = live_probes_[ip];
+    const Vec3 &w = weights[lp.weight];
     const ProbePoint pp = Interpolate(g, v, w);
     ++out->probes;
     double best;
     Vec3 hw;
-    const PetscInt k = NearestHit(pp.x, &best, &hw);
+    const PetscInt k = NearestHit(pp.x, lp, &best, &hw);
     if (k < 0) continue;
     const auto &u = g.tri[targets_[rays_[k].item].tri];
     Vec3 vb{0, 0, 0};
@@ -387,38 +485,36 @@ void SurfaceContact::ProbeTriangle(const ContactGeometry &g, PetscInt t, Contact
   }
 }
 
-void SurfaceContact::ProbePlanes(const ContactGeometry &g, PetscInt t, ContactResult *out, bool tangent) {
+void SurfaceContact::ProbePlane(const ContactGeometry &g, PetscInt t, size_t ip, ContactResult *out, bool tangent) {
   const auto &v = g.tri[t];
   const Vec3 &x0 = g.x[v[0]], &x1 = g.x[v[1]], &x2 = g.x[v[2]];
   const Vec3 nn = Cross(Sub(x1, x0), Sub(x2, x0));
   const double twice_area = Norm(nn);
   if (twice_area <= 0) return;
   const double reach = setup_.law.Reach();
-  for (size_t ip = 0; ip < setup_.planes.size(); ++ip) {
-    const Plane &pl = setup_.planes[ip];
-    if (Dot(nn, pl.normal) >= 0) continue;  // faces away from the plane
-    const double lowest = std::min({Dot(pl.normal, x0), Dot(pl.normal, x1), Dot(pl.normal, x2)}) - pl.offset;
-    if (lowest > reach) continue;
-    double area;
-    const PetscInt ns = ProbeSubdivisions(x0, x1, x2, twice_area, &area);
-    for (const Vec3 &w : ProbeWeights(ns)) {
-      const ProbePoint pp = Interpolate(g, v, w);
-      ++out->probes;
-      const double s = Dot(pl.normal, pp.x) - pl.offset;
-      if (s > reach) continue;
-      const double approach = -Dot(Sub(pp.v, pl.velocity), pl.normal);
-      const double traction = setup_.law.Traction(s, approach, std::max(pp.curvature, 0.0));
-      out->min_gap = std::min(out->min_gap, s);
-      out->max_traction = std::max(out->max_traction, traction);
-      ++out->active;
-      const double f = traction * area;
-      for (int k = 0; k < 3; ++k)
-        for (int a = 0; a < 3; ++a) out->force[v[k]][a] += w[k] * f * pl.normal[a];
-      for (int a = 0; a < 3; ++a) out->plane_force[ip][a] -= f * pl.normal[a];
-      if (tangent) {
-        const double kc = setup_.law.TangentStiffness(s) * area;
-        for (int k = 0; k < 3; ++k) AddOuter(&out->stiffness[v[k]], w[k] * kc, pl.normal);
-      }
+  const Plane &pl = setup_.planes[ip];
+  if (Dot(nn, pl.normal) >= 0) return;  // faces away from the plane
+  const double lowest = std::min({Dot(pl.normal, x0), Dot(pl.normal, x1), Dot(pl.normal, x2)}) - pl.offset;
+  if (lowest > reach) return;
+  double area;
+  const PetscInt ns = ProbeSubdivisions(x0, x1, x2, twice_area, &area);
+  for (const Vec3 &w : ProbeWeights(ns)) {
+    const ProbePoint pp = Interpolate(g, v, w);
+    ++out->probes;
+    const double s = Dot(pl.normal, pp.x) - pl.offset;
+    if (s > reach) continue;
+    const double approach = -Dot(Sub(pp.v, pl.velocity), pl.normal);
+    const double traction = setup_.law.Traction(s, approach, std::max(pp.curvature, 0.0));
+    out->min_gap = std::min(out->min_gap, s);
+    out->max_traction = std::max(out->max_traction, traction);
+    ++out->active;
+    const double f = traction * area;
+    for (int k = 0; k < 3; ++k)
+      for (int a = 0; a < 3; ++a) out->force[v[k]][a] += w[k] * f * pl.normal[a];
+    for (int a = 0; a < 3; ++a) out->plane_force[ip][a] -= f * pl.normal[a];
+    if (tangent) {
+      const double kc = setup_.law.TangentStiffness(s) * area;
+      for (int k = 0; k < 3; ++k) AddOuter(&out->stiffness[v[k]], w[k] * kc, pl.normal);
     }
   }
 }
@@ -438,23 +534,33 @@ PetscErrorCode SurfaceContact::Evaluate(const ContactGeometry &g, ContactResult 
   out->min_gap = PETSC_MAX_REAL;
   out->max_traction = 0;
   out->active = out->probes = 0;
-  if (setup_.body_contact) {
-    normal_.resize(nt);
-    box_.resize(nt);
-    for (size_t t = 0; t < nt; ++t) {
-      const auto &v = g.tri[t];
-      normal_[t] = Cross(Sub(g.x[v[1]], g.x[v[0]]), Sub(g.x[v[2]], g.x[v[0]]));
-      for (int a = 0; a < 3; ++a) {
-        box_[t][a] = std::min({g.x[v[0]][a], g.x[v[1]][a], g.x[v[2]][a]});
-        box_[t][3 + a] = std::max({g.x[v[0]][a], g.x[v[1]][a], g.x[v[2]][a]});
-      }
+  if (LayoutStale(g)) {
+    if (setup_.body_contact) {
+      Layout(g);
+    } else {
+      layout_x_ = g.x;
+      layout_tris_ = nt;
+      ++layouts_;
     }
-    if (LayoutStale(g)) Layout(g);
+    LayoutPlanes(g);
+  } else if (PlanesMoved()) {
+    LayoutPlanes(g);
   }
-  for (size_t t = 0; t < nt; ++t) {
-    if (!g.probe[t]) continue;
-    if (setup_.body_contact) ProbeTriangle(g, static_cast<PetscInt>(t), out, tangent);
-    if (!setup_.planes.empty()) ProbePlanes(g, static_cast<PetscInt>(t), out, tangent);
+  for (PetscInt b : used_targets_) {
+    const auto &v = g.tri[b];
+    normal_[b] = Cross(Sub(g.x[v[1]], g.x[v[0]]), Sub(g.x[v[2]], g.x[v[0]]));
+  }
+  // Triangle by triangle (body pairs, then planes), in the order of a full evaluation.
+  size_t il = 0, in = 0;
+  while (il < live_.size() || in < near_.size()) {
+    const PetscInt tl = il < live_.size() ? live_[il].tri : PETSC_MAX_INT;
+    const PetscInt tn = in < near_.size() ? near_[in].first : PETSC_MAX_INT;
+    if (tl <= tn) {
+      ProbeTriangle(g, live_[il++], out, tangent);
+    } else {
+      ProbePlane(g, tn, near_[in].second, out, tangent);
+      ++in;
+    }
   }
   PetscFunctionReturn(0);
 }

@@ -96,20 +96,38 @@ class SurfaceContact {
   };
   void BuildGrid(const ContactGeometry &g);
   bool LayoutStale(const ContactGeometry &g) const;
+  bool PlanesMoved() const;
   void Layout(const ContactGeometry &g);
-  // How far the candidate boxes reach beyond the law's reach: the layout is reused while every
-  // vertex has moved less than half of it.
-  double Slack() const { return std::max(setup_.law.Reach(), setup_.depth); }
+  void LayoutProbes(const ContactGeometry &g, PetscInt t, const std::vector<PetscInt> &items);
+  void LayoutPlanes(const ContactGeometry &g);
+  // The longest ray: probes look from -depth to +reach along their normal.
+  double RayLength() const { return std::max(setup_.law.Reach(), setup_.depth); }
+  // How far the candidate boxes reach beyond the rays: the layout is reused while every vertex
+  // (and every plane) has moved less than half of it and no live triangle's normal has turned by
+  // more than Slack / (2 RayLength) (so that no ray's point has moved by more than Slack).
+  double Slack() const { return 0.25 * RayLength(); }
   void Candidates(const Vec3 &lo, const Vec3 &hi, std::vector<PetscInt> *out);
-  void ProbeTriangle(const ContactGeometry &g, PetscInt t, ContactResult *out, bool tangent);
   // A facing target triangle, ready for rays of one direction (FacingTargets).
   struct RayTarget {
-    PetscInt item;  // index in targets_
+    PetscInt item;  // index in targets_ (-1: not facing, or parallel to the rays)
     Vec3 a, P, Q, R;
   };
-  void FacingTargets(const ContactGeometry &g, PetscInt t, const Vec3 &n);
-  PetscInt NearestHit(const Vec3 &p, double *gap, Vec3 *weights) const;
-  void ProbePlanes(const ContactGeometry &g, PetscInt t, ContactResult *out, bool tangent);
+  // A probing triangle that has candidate targets at the layout: its subdivisions then, its
+  // candidates (targets_ indices, ascending) in live_items_ and its probes that have candidates.
+  struct LiveTriangle {
+    PetscInt tri, ns;
+    Vec3 normal;  // unit, at the layout (0: degenerate then; its probes list all within reach)
+    PetscInt item_begin, item_end;
+    PetscInt probe_begin, probe_end;
+  };
+  // A probe (ProbeWeights(ns)[weight]) and its candidates, as positions in its triangle's items.
+  struct LiveProbe {
+    PetscInt weight, begin, end;
+  };
+  void FacingTargets(const ContactGeometry &g, const LiveTriangle &lt, const Vec3 &n);
+  PetscInt NearestHit(const Vec3 &p, const LiveProbe &lp, double *gap, Vec3 *weights) const;
+  void ProbeTriangle(const ContactGeometry &g, const LiveTriangle &lt, ContactResult *out, bool tangent);
+  void ProbePlane(const ContactGeometry &g, PetscInt t, size_t ip, ContactResult *out, bool tangent);
 
   MPI_Comm comm_ = MPI_COMM_NULL;
   ContactSetup setup_;
@@ -121,11 +139,18 @@ class SurfaceContact {
   std::vector<PetscInt> stamp_;
   PetscInt stamp_value_ = 0;
   std::vector<PetscInt> scratch_;
-  std::vector<RayTarget> rays_;                // the facing targets of the triangle being probed
-  std::vector<Vec3> normal_;                   // per triangle of the geometry: (x1 - x0) x (x2 - x0)
-  std::vector<std::array<double, 6>> box_;     // per triangle: its bounding box (lo, hi)
-  std::vector<std::vector<PetscInt>> cached_;  // per triangle: candidate targets of the layout
-  std::vector<Vec3> layout_x_;                 // vertex positions at the layout
+  std::vector<RayTarget> rays_;             // per item of the triangle being probed
+  std::vector<Vec3> normal_;                // per target triangle in use: (x1 - x0) x (x2 - x0)
+  std::vector<std::array<double, 6>> box_;  // per triangle: its bounding box (lo, hi) at the layout
+  std::vector<LiveTriangle> live_;          // ascending triangle
+  std::vector<PetscInt> live_items_;
+  std::vector<LiveProbe> live_probes_;
+  std::vector<PetscInt> probe_items_;              // per live probe: positions in its triangle's items
+  std::vector<PetscInt> used_targets_;             // the target triangles of live_items_, once each
+  std::vector<std::pair<PetscInt, size_t>> near_;  // (triangle, plane) pairs within reach + slack, ascending
+  std::vector<Plane> layout_planes_;               // the planes at the plane layout
+  std::vector<Vec3> layout_x_;                     // vertex positions at the layout
+  size_t layout_tris_ = 0;
   PetscInt layouts_ = 0;
 };
 
