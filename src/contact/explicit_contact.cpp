@@ -27,8 +27,8 @@ PetscErrorCode ExplicitContact::BeforeStep() {
   PetscFunctionBeginUser;
   Vec u = integrator_->Displacement(), v = integrator_->Velocity(), a = integrator_->Acceleration();
   PetscCall(VecWAXPY(vhalf_, 0.5 * dt, a, v));
-  PetscCall(VecWAXPY(unext_, dt, vhalf_, u));    // u + dt v + ½ dt² a
-  PetscCall(contact_->ApplyAt(unext_, vhalf_));  // the surface stays at the integrator's state
+  PetscCall(VecWAXPY(unext_, dt, vhalf_, u));           // u + dt v + ½ dt² a
+  PetscCall(contact_->ApplyAt(unext_, vhalf_, false));  // the surface stays at the integrator's state
   PetscFunctionReturn(0);
 }
 

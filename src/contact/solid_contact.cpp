@@ -143,24 +143,24 @@ PetscErrorCode SolidContact::Apply(Vec force, bool to_solid) {
   const double t0 = MPI_Wtime();
   PetscFunctionBeginUser;
   PetscCall(Gather());
-  PetscCall(Evaluate(force, to_solid));
+  PetscCall(Evaluate(force, to_solid, true));
   seconds_ += MPI_Wtime() - t0;
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode SolidContact::ApplyAt(Vec u, Vec v, Vec force, bool to_solid) {
+PetscErrorCode SolidContact::ApplyAt(Vec u, Vec v, bool tangent, Vec force, bool to_solid) {
   const double t0 = MPI_Wtime();
   PetscFunctionBeginUser;
   PetscCall(GatherFrom(u, v));
-  PetscCall(Evaluate(force, to_solid));
+  PetscCall(Evaluate(force, to_solid, tangent));
   seconds_ += MPI_Wtime() - t0;
   PetscFunctionReturn(0);
 }
 
 // The forces at the gathered geometry, into the solid (and `force`), and their totals.
-PetscErrorCode SolidContact::Evaluate(Vec force, bool to_solid) {
+PetscErrorCode SolidContact::Evaluate(Vec force, bool to_solid, bool tangent) {
   PetscFunctionBeginUser;
-  PetscCall(contact_.Evaluate(geometry_, &result_, true));
+  PetscCall(contact_.Evaluate(geometry_, &result_, tangent));
   ids_.clear();
   forces_.clear();
   for (size_t i = 0; i < result_.force.size(); ++i) {

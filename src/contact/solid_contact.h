@@ -46,8 +46,9 @@ class SolidContact {
   // `force` too (assembled).
   PetscErrorCode Apply(Vec force = nullptr, bool to_solid = true);
   // Collective. The same at displacement u and velocity v (vectors of the solid's layout) instead
-  // of the surface's state, which stays as it is (no SolidSurface::Update).
-  PetscErrorCode ApplyAt(Vec u, Vec v, Vec force = nullptr, bool to_solid = true);
+  // of the surface's state, which stays as it is (no SolidSurface::Update); without `tangent`,
+  // no tangent (AddTangent then adds nothing).
+  PetscErrorCode ApplyAt(Vec u, Vec v, bool tangent = true, Vec force = nullptr, bool to_solid = true);
   // Collective. Adds the lumped contact tangent of the last Apply into A (3x3 blocks on the vertex
   // dofs; the blocks must be in A's pattern, as the diagonal blocks of the stiffness are).
   PetscErrorCode AddTangent(Mat A, double scale = 1.0) const;
@@ -67,7 +68,7 @@ class SolidContact {
   PetscErrorCode GatherTopology();
   PetscErrorCode Gather();
   PetscErrorCode GatherFrom(Vec u, Vec v);
-  PetscErrorCode Evaluate(Vec force, bool to_solid);
+  PetscErrorCode Evaluate(Vec force, bool to_solid, bool tangent);
   PetscErrorCode SumTotals();
 
   MPI_Comm comm_ = MPI_COMM_NULL;

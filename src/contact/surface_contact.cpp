@@ -317,6 +317,12 @@ void SurfaceContact::Layout(const ContactGeometry &g) {
   layout_x_ = g.x;
   layout_tris_ = g.tri.size();
   ++layouts_;
+  (void)PetscInfo(nullptr,
+                  "contact layout %" PetscInt_FMT
+                  ": %zu live triangles, %zu live probes, %zu probe candidates, %zu "
+                  "triangle candidates, %zu targets\n",
+                  layouts_, live_.size(), live_probes_.size(), probe_items_.size(), live_items_.size(),
+                  used_targets_.size());
 }
 
 // Triangle t as a live triangle: of its candidate `items`, those of each probe whose box meets
@@ -339,9 +345,7 @@ void SurfaceContact::LayoutProbes(const ContactGeometry &g, PetscInt t, const st
     ray_lo[a] = len > 0 ? std::min(-depth * lt.normal[a], reach * lt.normal[a]) - grow : -RayLength() - grow;
     ray_hi[a] = len > 0 ? std::max(-depth * lt.normal[a], reach * lt.normal[a]) + grow : RayLength() + grow;
   }
-  lt.item_begin = static_cast<PetscInt>(live_items_.size());
-  live_items_.insert(live_items_.end(), items.begin(), items.end());
-  lt.item_end = static_cast<PetscInt>(live_items_.size());
+  const size_t probes_begin = probe_items_.size();
   lt.probe_begin = static_cast<PetscInt>(live_probes_.size());
   const std::vector<Vec3> &weights = ProbeWeights(lt.ns);
   for (size_t k = 0; k < weights.size(); ++k) {
@@ -359,7 +363,19 @@ void SurfaceContact::LayoutProbes(const ContactGeometry &g, PetscInt t, const st
     if (lp.end > lp.begin) live_probes_.push_back(lp);
   }
   lt.probe_end = static_cast<PetscInt>(live_probes_.size());
-  if (lt.probe_end > lt.probe_begin) live_.push_back(lt);
+  if (lt.probe_end == lt.probe_begin) return;
+  // The triangle keeps only the items some probe lists (ascending), renumbered.
+  std::vector<PetscInt> position(items.size(), -1);
+  for (size_t j = probes_begin; j < probe_items_.size(); ++j) position[probe_items_[j]] = 0;
+  lt.item_begin = static_cast<PetscInt>(live_items_.size());
+  for (size_t j = 0; j < items.size(); ++j)
+    if (position[j] == 0) {
+      position[j] = static_cast<PetscInt>(live_items_.size()) - lt.item_begin;
+      live_items_.push_back(items[j]);
+    }
+  lt.item_end = static_cast<PetscInt>(live_items_.size());
+  for (size_t j = probes_begin; j < probe_items_.size(); ++j) probe_items_[j] = position[probe_items_[j]];
+  live_.push_back(lt);
 }
 
 // The (probing triangle, plane) pairs whose lowest vertex lies within the reach and the slack of
