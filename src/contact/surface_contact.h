@@ -105,7 +105,7 @@ class SurfaceContact {
   // How far the candidate boxes reach beyond the rays: the layout is reused while every vertex
   // (and every plane) has moved less than half of it and no live triangle's normal has turned by
   // more than Slack / (2 RayLength) (so that no ray's point has moved by more than Slack).
-  double Slack() const { return 0.25 * RayLength(); }
+  double Slack() const { return 0.1 * RayLength(); }
   void Candidates(const Vec3 &lo, const Vec3 &hi, std::vector<PetscInt> *out);
   // A facing target triangle, ready for rays of one direction (FacingTargets).
   struct RayTarget {

@@ -62,7 +62,7 @@ void AddIcosphere(ContactGeometry *g, double r, const Vec3 &c, int level, PetscI
   }
 }
 
-// Repulsion onset 0.05, lubrication to 0.1, depth 0.2: rays 0.2 long, the slack 0.05.
+// Repulsion onset 0.05, lubrication to 0.1, depth 0.2: rays 0.2 long, the slack 0.02.
 ContactSetup SpheresSetup() {
   ContactSetup setup;
   setup.law.sc = 0.05;
@@ -131,31 +131,31 @@ TEST(ContactLayout, CachedCandidatesGiveTheForcesOfAFreshEvaluation) {
   ExpectSameAsFresh(cached, g, setup, &r0);
   ASSERT_EQ(cached.Layouts(), 1);
   ASSERT_GT(r0.active, 20);
-  // Both spheres and the plane move by less than half the slack (0.025): the small sphere 0.024
-  // towards the big one (0.004 into it), the big one 0.02 down, the plane 0.02 up (0.06 from the
-  // big sphere, within reach now); new velocities.
+  // Both spheres and the plane move by less than half the slack (0.01): the small sphere 0.009
+  // towards the big one, the big one 0.009 down, the plane 0.009 up (0.082 from the big sphere,
+  // within reach now); new velocities.
   const Vec3 d{1.72, 0.2, -0.1};
   const double l = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
   for (size_t i = 0; i < g.x.size(); ++i) {
     if (i < g.x.size() / 2)
-      g.x[i][2] -= 0.02;
+      g.x[i][2] -= 0.009;
     else
-      for (int a = 0; a < 3; ++a) g.x[i][a] -= 0.024 * d[a] / l;
+      for (int a = 0; a < 3; ++a) g.x[i][a] -= 0.009 * d[a] / l;
   }
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-1, 1);
   for (auto &v : g.v) v = {u(rng), u(rng), u(rng)};
   Plane plane = setup.planes[0];
-  plane.offset += 0.02;
+  plane.offset += 0.009;
   cached.SetPlane(0, plane);
   setup.planes[0] = plane;
   ContactResult r1;
   ExpectSameAsFresh(cached, g, setup, &r1);
-  EXPECT_EQ(cached.Layouts(), 1);       // the cached path
-  EXPECT_GT(r1.active, 2 * r0.active);  // probes that were out of reach at the layout now act
+  EXPECT_EQ(cached.Layouts(), 1);  // the cached path
+  EXPECT_GT(r1.active, r0.active + 100);  // probes that were out of reach at the layout now act
   EXPECT_LT(r1.min_gap, r0.min_gap);
-  // A random motion of every vertex by up to 0.1 (a new layout) and one of up to 0.02 after it.
-  for (double amp : {0.1, 0.02}) {
+  // A random motion of every vertex by up to 0.05 (a new layout) and one of up to 0.01 after it.
+  for (double amp : {0.05, 0.01}) {
     for (auto &x : g.x)
       for (int a = 0; a < 3; ++a) x[a] += amp / std::sqrt(3.0) * u(rng);
     ContactResult r2;
