@@ -51,18 +51,24 @@ const std::vector<Vec3> &ProbeWeights(PetscInt n) {
   return cache.emplace(n, std::move(w)).first->second;
 }
 
-// A probe at barycentric weights w of triangle v: position, velocity and mean curvature there.
+// A probe at barycentric weights w of triangle v: position (Position), velocity and mean
+// curvature there (Motion, only for probes in reach).
 struct ProbePoint {
   Vec3 x{0, 0, 0}, v{0, 0, 0};
   double curvature = 0;
 };
-ProbePoint Interpolate(const ContactGeometry &g, const std::array<PetscInt, 3> &v, const Vec3 &w) {
-  ProbePoint p;
+Vec3 Position(const ContactGeometry &g, const std::array<PetscInt, 3> &v, const Vec3 &w) {
+  Vec3 x{0, 0, 0};
   for (int k = 0; k < 3; ++k)
-    for (int a = 0; a < 3; ++a) {
-      p.x[a] += w[k] * g.x[v[k]][a];
-      p.v[a] += w[k] * g.v[v[k]][a];
-    }
+    for (int a = 0; a < 3; ++a) x[a] += w[k] * g.x[v[k]][a];
+  return x;
+}
+// Velocity and curvature at the probe (its position `x` given).
+ProbePoint Motion(const ContactGeometry &g, const std::array<PetscInt, 3> &v, const Vec3 &w, const Vec3 &x) {
+  ProbePoint p;
+  p.x = x;
+  for (int k = 0; k < 3; ++k)
+    for (int a = 0; a < 3; ++a) p.v[a] += w[k] * g.v[v[k]][a];
   if (!g.curvature.empty())
     for (int k = 0; k < 3; ++k) p.curvature += w[k] * g.curvature[v[k]];
   return p;
@@ -349,14 +355,14 @@ void SurfaceContact::LayoutProbes(const ContactGeometry &g, PetscInt t, const st
   lt.probe_begin = static_cast<PetscInt>(live_probes_.size());
   const std::vector<Vec3> &weights = ProbeWeights(lt.ns);
   for (size_t k = 0; k < weights.size(); ++k) {
-    const ProbePoint pp = Interpolate(g, v, weights[k]);
+    const Vec3 px = Position(g, v, weights[k]);
     LiveProbe lp{static_cast<PetscInt>(k), static_cast<PetscInt>(probe_items_.size()), 0};
     for (size_t j = 0; j < items.size(); ++j) {
       const PetscInt b = targets_[items[j]].tri;
       const Vec3 &sh = targets_[items[j]].shift;
       bool meets = true;
       for (int a = 0; a < 3 && meets; ++a)
-        meets = box_[b][a] + sh[a] <= pp.x[a] + ray_hi[a] && box_[b][3 + a] + sh[a] >= pp.x[a] + ray_lo[a];
+        meets = box_[b][a] + sh[a] <= px[a] + ray_hi[a] && box_[b][3 + a] + sh[a] >= px[a] + ray_lo[a];
       if (meets) probe_items_.push_back(static_cast<PetscInt>(j));
     }
     lp.end = static_cast<PetscInt>(probe_items_.size());
@@ -466,12 +472,13 @@ void SurfaceContact::ProbeTriangle(const ContactGeometry &g, const LiveTriangle 
   for (PetscInt ip = lt.probe_begin; ip < lt.probe_end; ++ip) {
     const LiveProbe &lp = live_probes_[ip];
     const Vec3 &w = weights[lp.weight];
-    const ProbePoint pp = Interpolate(g, v, w);
+    const Vec3 px = Position(g, v, w);
     ++out->probes;
     double best;
     Vec3 hw;
-    const PetscInt k = NearestHit(pp.x, lp, &best, &hw);
+    const PetscInt k = NearestHit(px, lp, &best, &hw);
     if (k < 0) continue;
+    const ProbePoint pp = Motion(g, v, w, px);
     const auto &u = g.tri[targets_[rays_[k].item].tri];
     Vec3 vb{0, 0, 0};
     double curv_b = 0;
@@ -515,10 +522,11 @@ void SurfaceContact::ProbePlane(const ContactGeometry &g, PetscInt t, size_t ip,
   double area;
   const PetscInt ns = ProbeSubdivisions(x0, x1, x2, twice_area, &area);
   for (const Vec3 &w : ProbeWeights(ns)) {
-    const ProbePoint pp = Interpolate(g, v, w);
+    const Vec3 px = Position(g, v, w);
     ++out->probes;
-    const double s = Dot(pl.normal, pp.x) - pl.offset;
+    const double s = Dot(pl.normal, px) - pl.offset;
     if (s > reach) continue;
+    const ProbePoint pp = Motion(g, v, w, px);
     const double approach = -Dot(Sub(pp.v, pl.velocity), pl.normal);
     const double traction = setup_.law.Traction(s, approach, std::max(pp.curvature, 0.0));
     out->min_gap = std::min(out->min_gap, s);
