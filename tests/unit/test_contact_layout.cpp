@@ -151,7 +151,7 @@ TEST(ContactLayout, CachedCandidatesGiveTheForcesOfAFreshEvaluation) {
   setup.planes[0] = plane;
   ContactResult r1;
   ExpectSameAsFresh(cached, g, setup, &r1);
-  EXPECT_EQ(cached.Layouts(), 1);  // the cached path
+  EXPECT_EQ(cached.Layouts(), 1);         // the cached path
   EXPECT_GT(r1.active, r0.active + 100);  // probes that were out of reach at the layout now act
   EXPECT_LT(r1.min_gap, r0.min_gap);
   // A random motion of every vertex by up to 0.05 (a new layout) and one of up to 0.01 after it.
