@@ -331,11 +331,45 @@ void SurfaceContact::Layout(const ContactGeometry &g) {
                   used_targets_.size());
 }
 
+// Whether target `item` (at the layout) comes within `margin` of the line through p along the unit
+// vector n, seen along n: the probe's point must lie inside the projected triangle with each edge
+// moved out by the margin (a superset of the points within the margin of it). An edge-on
+// projection passes.
+bool SurfaceContact::NearLine(const ContactGeometry &g, PetscInt item, const Vec3 &p, const Vec3 &n,
+                              double margin) const {
+  const Vec3 helper = std::fabs(n[0]) < 0.6 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+  Vec3 e1 = Cross(n, helper);
+  const double l1 = Norm(e1);
+  for (double &c : e1) c /= l1;
+  const Vec3 e2 = Cross(n, e1);
+  const auto &u = g.tri[targets_[item].tri];
+  const Vec3 &sh = targets_[item].shift;
+  double P[3][2];
+  for (int k = 0; k < 3; ++k) {
+    const Vec3 d = Sub(Add(g.x[u[k]], sh), p);
+    P[k][0] = Dot(d, e1);
+    P[k][1] = Dot(d, e2);
+  }
+  const double area = (P[1][0] - P[0][0]) * (P[2][1] - P[0][1]) - (P[1][1] - P[0][1]) * (P[2][0] - P[0][0]);
+  if (std::fabs(area) <= 1e-12 * (margin * margin + 1e-300)) return true;
+  const double sign = area > 0 ? 1.0 : -1.0;
+  for (int k = 0; k < 3; ++k) {
+    const double *a = P[k], *b = P[(k + 1) % 3];
+    const double ex = b[0] - a[0], ey = b[1] - a[1], len = std::sqrt(ex * ex + ey * ey);
+    if (len <= 0) continue;
+    // Signed distance of the origin (the probe) from the edge's line, > 0 on the inner side.
+    const double dist = sign * (ex * (-a[1]) - ey * (-a[0])) / len;
+    if (dist < -margin) return false;
+  }
+  return true;
+}
+
 // Triangle t as a live triangle: of its candidate `items`, those of each probe whose box meets
-// the box of the probe's ray (from -depth to +reach along the normal) grown by 1.5 slack, at the
-// layout. While the layout holds every point of the ray has moved by at most the slack (half of
-// it the probe's, the rest the normal's turn) and every target point by at most half of it, so no
-// probe can hit a target it does not list. A degenerate triangle lists all within the ray length.
+// the box of the probe's ray (from -depth to +reach along the normal) grown by 1.5 slack and that
+// come within 1.5 slack of the ray's line seen along it (NearLine), at the layout. While the layout holds every point
+// of the ray has moved by at most the slack (half of it the probe's, the rest the normal's turn) and every target point
+// by at most half of it, so no probe can hit a target it does not list. A degenerate triangle lists all within the ray
+// length.
 void SurfaceContact::LayoutProbes(const ContactGeometry &g, PetscInt t, const std::vector<PetscInt> &items) {
   const auto &v = g.tri[t];
   const Vec3 &x0 = g.x[v[0]], &x1 = g.x[v[1]], &x2 = g.x[v[2]];
@@ -363,6 +397,7 @@ void SurfaceContact::LayoutProbes(const ContactGeometry &g, PetscInt t, const st
       bool meets = true;
       for (int a = 0; a < 3 && meets; ++a)
         meets = box_[b][a] + sh[a] <= px[a] + ray_hi[a] && box_[b][3 + a] + sh[a] >= px[a] + ray_lo[a];
+      if (meets && len > 0) meets = NearLine(g, items[j], px, lt.normal, grow);
       if (meets) probe_items_.push_back(static_cast<PetscInt>(j));
     }
     lp.end = static_cast<PetscInt>(probe_items_.size());

@@ -100,6 +100,7 @@ class SurfaceContact {
   void Layout(const ContactGeometry &g);
   void LayoutProbes(const ContactGeometry &g, PetscInt t, const std::vector<PetscInt> &items);
   void LayoutPlanes(const ContactGeometry &g);
+  bool NearLine(const ContactGeometry &g, PetscInt item, const Vec3 &p, const Vec3 &n, double margin) const;
   // The longest ray: probes look from -depth to +reach along their normal.
   double RayLength() const { return std::max(setup_.law.Reach(), setup_.depth); }
   // How far the candidate boxes reach beyond the rays: the layout is reused while every vertex
