@@ -43,14 +43,15 @@ lbfe_add_validation(compression_explicit_contact_too_stiff TIMEOUT 120
                     ARGS -scene compression -static_modulus 0.0104 -permeability 0.053 -contact_implicit false
                          -density_ratio 1 -preload 0 -load 2e-4
                     CHECKS fail:too stiff)
-# Saturated (the demo's run: rho_s/rho_f = 10, the increment ramped over 0.3 H^2/c_v, to 1.0
-# H^2/c_v): measured E_b/E_f = 0.0183 (fit, K from the permeability run) against E_static/E_f =
-# 0.01745 (+4.9 %), prediction rms 4.00 % (no fitting: K and E_static), fit rms 3.39 % (the issue's
-# 2 % is not met: the simulation lags the theory by ~60 steps from the start, not the fluid's
-# compressibility; docs/compression.md).
-lbfe_add_validation(compression_saturated TIMEOUT 600
-                    ARGS -scene compression
-                    CHECKS eb_over_ef~rel:0.05 prediction_rms_error<0.05 fit_rms_error<0.04)
+# Saturated, the demo's run (runs/demo.opts: 6 layers, interpolated walls, rho_s/rho_f = 10, the
+# increment ramped over 0.3 H^2/c_v, to 1.0 H^2/c_v): measured E_b/E_f = 0.01578 (fit, K from the
+# permeability run) against E_static/E_f = 0.01556 (+1.4 %), prediction rms 1.57 % (no fitting: K
+# and E_static), fit rms 1.44 %; ~150 s on one core. The scene's defaults (4 layers, half-way walls)
+# give +4.8 %, 3.98 % and 3.38 % (docs/compression.md): the discrete column's lag behind the
+# continuum theory is what the fit's 2 % fails on at 4 layers.
+lbfe_add_validation(compression_saturated TIMEOUT 900
+                    ARGS -options_file runs/demo.opts
+                    CHECKS eb_over_ef~rel:0.05 prediction_rms_error<0.05 fit_rms_error<0.02)
 
 # A rigid top plate carrying the load increment (-plate, docs/compression.md): 2 layers, no preload,
 # K and E_static given (no pre-runs), to 1.0 H^2/c_v (1269 steps). Permeable (a contact partner
