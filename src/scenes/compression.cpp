@@ -142,6 +142,8 @@ class CompressionScene : public Scene {
   PetscErrorCode Relax(RunContext &ctx, fem::ElasticSolid &solid, fem::SolidSurface &surface, double stress, Vec u,
                        std::vector<double> *uz);
   PetscErrorCode DryPseudoTime(RunContext &ctx, fem::NewmarkParameters *np) const;
+  PetscErrorCode DryExplicitStep(RunContext &ctx, fem::ElasticSolid &solid, contact::SolidContact &contact,
+                                 double stress, fem::NewmarkParameters *np) const;
   PetscErrorCode PreloadedStart(fem::ElasticSolid &solid, fem::SolidSurface &surface, contact::SolidContact &contact,
                                 fem::TimeIntegrator &integrator);
   PetscErrorCode PermeabilityRun(RunContext &ctx);
@@ -175,8 +177,8 @@ class CompressionScene : public Scene {
   PetscReal porosity_ = 0.7, d_ = 8, load_ = 4e-5, compressibility_ = 0.1, density_ratio_ = 10.0, nu_ = 0.3;
   PetscReal run_time_ = 1.0, ramp_time_ = 0.3, margin_ = 1.0, permeability_ = 0, static_modulus_ = 0, preload_ = 2e-4;
   PetscReal gamma_ = 0.5, stiffness_damping_ = 0.0, dry_damping_ = 0.005, tangent_scale_ = 4.0;
-  PetscInt dry_max_steps_ = 20000, tangent_interval_ = 1, integrator_choice_ = 0;
-  PetscInt dry_relaxation_ = 0;  // 0: from the column's lowest mode, 1: legacy (fixed step and damping)
+  PetscInt dry_max_steps_ = 0, tangent_interval_ = 1, integrator_choice_ = 0;  // dry steps 0: by method
+  PetscInt dry_relaxation_ = 0;  // 0: explicit, 1: mode (implicit, the lowest mode's step), 2: legacy
   PetscReal dry_step_ = 0.3, dry_rtol_ = 1e-6, dry_tangent_scale_ = 1.5;
   PetscBool implicit_ = PETSC_TRUE, predictor_ = PETSC_TRUE;
   scenes::FeltInputs felt_;         // SI inputs (none: lattice units)
@@ -252,12 +254,15 @@ PetscErrorCode CompressionScene::ReadOptions(RunContext &ctx) {
   PetscCall(
       opts.Real("-static_modulus", "E_static/E_f if known (0: run the dry static compression)", &static_modulus_, 0));
   PetscCall(opts.Real("-dry_damping", "dry relaxation: mass-proportional damping (1/step)", &dry_damping_, 0, 1));
-  PetscCall(opts.Int("-dry_max_steps", "dry relaxation: step limit", &dry_max_steps_, 100));
+  PetscCall(opts.Int("-dry_max_steps",
+                     "dry relaxation: step limit (0: 200000 explicit, whose steps are ~10x cheaper, 20000 otherwise)",
+                     &dry_max_steps_, 0));
   PetscCall(opts.Choice("-dry_relaxation",
-                        "dry relaxation: mode (pseudo-time step -dry_step/omega_1 and critical damping from the "
-                        "column's estimated lowest mode omega_1, dissipative Newmark gamma = 1) or legacy (unit "
-                        "steps, damping -dry_damping, -newmark_gamma; ~4000 steps)",
-                        {"mode", "legacy"}, &dry_relaxation_));
+                        "dry relaxation: explicit (the central difference at 0.8 of its critical step, the mass "
+                        "damping 2 omega_1 of the column's estimated lowest mode, the contact at u_{n+1}), mode "
+                        "(implicit: pseudo-time step -dry_step/omega_1, the same damping, dissipative Newmark gamma "
+                        "= 1) or legacy (implicit, unit steps, damping -dry_damping, -newmark_gamma; ~4000 steps)",
+                        {"explicit", "mode", "legacy"}, &dry_relaxation_));
   PetscCall(opts.Real("-dry_step", "dry relaxation (mode): the pseudo-time step times the lowest mode's frequency",
                       &dry_step_, 0.01, 3));
   PetscCall(opts.Real("-dry_rtol",
@@ -476,16 +481,15 @@ PetscErrorCode CompressionScene::Run(RunContext &ctx) {
 }
 
 // The dry relaxation's pseudo-time (the rest state does not depend on the mass or the damping).
-// mode (default): the column's lowest mode, a fixed-free column of the beam estimate's modulus
-// M_est (= -compressibility rho_f c_s^2, ChooseStiffness) and density rho_s (1 - n), omega_1 =
-// (pi / 2H) sqrt(M_est / (rho_s (1 - n))), sets the step -dry_step / omega_1 and a critical mass
-// damping 2 omega_1; Newmark gamma = 1 (beta = 9/16) damps the modes the large step does not
-// resolve (spectral radius 1/3 for omega dt >> 1), which trapezoidal Newmark leaves ringing.
-// legacy: unit steps of a solid of the fluid's density (dt = sqrt(rho_s/rho_f)), damping
-// -dry_damping per step, -newmark_gamma: ~4000 steps.
+// mode (and explicit, DryExplicitStep, for its damping): the column's lowest mode, a fixed-free column of the beam
+// estimate's modulus M_est (= -compressibility rho_f c_s^2, ChooseStiffness) and density rho_s (1 - n), omega_1 = (pi /
+// 2H) sqrt(M_est / (rho_s (1 - n))), sets the step -dry_step / omega_1 and a critical mass damping 2 omega_1; Newmark
+// gamma = 1 (beta = 9/16) damps the modes the large step does not resolve (spectral radius 1/3 for omega dt >> 1),
+// which trapezoidal Newmark leaves ringing. legacy: unit steps of a solid of the fluid's density (dt =
+// sqrt(rho_s/rho_f)), damping -dry_damping per step, -newmark_gamma: ~4000 steps.
 PetscErrorCode CompressionScene::DryPseudoTime(RunContext &ctx, fem::NewmarkParameters *np) const {
   PetscFunctionBeginUser;
-  if (dry_relaxation_ == 1) {
+  if (dry_relaxation_ == 2) {
     np->dt = std::sqrt(density_ratio_);
     np->gamma = gamma_;
     np->rayleigh_mass = dry_damping_ / np->dt;
@@ -498,6 +502,35 @@ PetscErrorCode CompressionScene::DryPseudoTime(RunContext &ctx, fem::NewmarkPara
     ctx.summary.Derived("dry_lowest_mode_estimate", omega);
   }
   np->beta = 0.25 * (np->gamma + 0.5) * (np->gamma + 0.5);
+  ctx.summary.Derived("dry_pseudo_dt", np->dt);
+  PetscFunctionReturn(0);
+}
+
+// -dry_relaxation explicit (the default): dynamic relaxation with the central difference and the
+// lumped mass of the real solid at 0.8 of the critical step of the elastic and the contact stiffness
+// together (the contact's taken at twice the crossings' load, for the overshoot of a suddenly
+// applied load), with the mass damping 2 omega_1 of DryPseudoTime's lowest-mode estimate. Modes
+// above it decay as e^{-omega_1 t}; the estimate's modulus is about twice the stack's tangent, which
+// overdamps the true lowest mode and sets the step count (docs/compression.md). A step costs one
+// product with K and one contact evaluation instead of a solve with the factored tangent.
+PetscErrorCode CompressionScene::DryExplicitStep(RunContext &ctx, fem::ElasticSolid &solid,
+                                                 contact::SolidContact &contact, double stress,
+                                                 fem::NewmarkParameters *np) const {
+  double m_a;
+  PetscReal omega_el;
+  PetscFunctionBeginUser;
+  PetscCall(DryPseudoTime(ctx, np));
+  const double damping = np->rayleigh_mass;
+  PetscCall(contact.MinMassPerArea(solid.LumpedMass(), &m_a));
+  const double traction = 2 * stress * geom_.s * geom_.s / (coupling_.l_fea * coupling_.l_fea);
+  const double dt_contact =
+      contact::CriticalTimeStep(contact.Geometry().Parameters().law, m_a, traction, contact.MaxCurvatureSum());
+  PetscCall(fem::EstimateMaxFrequency(solid, &omega_el));
+  *np = fem::NewmarkParameters{};
+  np->dt = 0.8 * contact::CombinedCriticalStep(omega_el, 0.0, dt_contact);
+  np->beta = 0;
+  np->gamma = 0.5;
+  np->rayleigh_mass = damping;
   ctx.summary.Derived("dry_pseudo_dt", np->dt);
   PetscFunctionReturn(0);
 }
@@ -535,24 +568,37 @@ PetscErrorCode CompressionScene::Relax(RunContext &ctx, fem::ElasticSolid &solid
   PetscCall(solid.CreateVector(&F));
   PetscCall(scenes::AddColumnLoad(solid, geom_, stress, F));
   fem::NewmarkParameters np;
-  PetscCall(DryPseudoTime(ctx, &np));
+  const bool legacy = dry_relaxation_ == 2, dynamic = dry_relaxation_ == 0;
+  const PetscInt max_steps = dry_max_steps_ > 0 ? dry_max_steps_ : dynamic ? 200000 : 20000;
+  if (dynamic)
+    PetscCall(DryExplicitStep(ctx, solid, contact, stress, &np));
+  else
+    PetscCall(DryPseudoTime(ctx, &np));
   PetscCall(fem::CreateIntegrator(solid, np, F, &integrator));
   PetscCall(integrator->Initialize(u, nullptr));
   PetscCall(surface.Update(*integrator));
-  const bool legacy = dry_relaxation_ == 1;
-  PetscCall(
-      implicit.Setup(solid, *integrator, contact, tangent_interval_, legacy ? tangent_scale_ : dry_tangent_scale_));
-  // At u_n, not the predictor: the dry relaxation is pseudo-time, and the spring's dashpot helps it to
-  // rest (with the predictor a staggered n = 0.75, d = 4 stack did not come to rest in 20000 steps).
-  implicit.SetPredictor(false);
-  const PetscInt every = legacy ? 100 : 1;
+  contact::ExplicitContact explicit_contact;
+  if (dynamic) {
+    PetscCall(explicit_contact.Setup(solid, *integrator, contact));
+  } else {
+    PetscCall(
+        implicit.Setup(solid, *integrator, contact, tangent_interval_, legacy ? tangent_scale_ : dry_tangent_scale_));
+    // At u_n, not the predictor: the dry relaxation is pseudo-time, and the spring's dashpot helps it
+    // to rest (with the predictor a staggered n = 0.75, d = 4 stack did not come to rest in 20000 steps).
+    implicit.SetPredictor(false);
+  }
+  // The explicit steps are small: the moves are sampled every 50 (their decay is then measurable).
+  const PetscInt every = legacy ? 100 : dynamic ? 50 : 1;
   std::vector<double> previous(geom_.layers, 0.0), moves;
   PetscInt step = 0;
   bool rest = false;
-  for (step = 1; step <= dry_max_steps_ && !rest; ++step) {
-    PetscCall(implicit.BeforeStep());
+  for (step = 1; step <= max_steps && !rest; ++step) {
+    if (dynamic)
+      PetscCall(explicit_contact.BeforeStep());
+    else
+      PetscCall(implicit.BeforeStep());
     PetscCall(integrator->Step());
-    PetscCall(surface.Update(*integrator));
+    if (!dynamic) PetscCall(surface.Update(*integrator));
     if (step % every) continue;
     PetscCall(scenes::LayerDisplacements(solid, geom_, integrator->Displacement(), uz));
     PetscCheck(std::isfinite(uz->back()), ctx.comm, PETSC_ERR_FP,
@@ -571,7 +617,7 @@ PetscErrorCode CompressionScene::Relax(RunContext &ctx, fem::ElasticSolid &solid
   PetscCheck(rest, ctx.comm, PETSC_ERR_NOT_CONVERGED,
              "compression: the dry stack did not come to rest in %" PetscInt_FMT
              " steps (top layer still moving); raise -dry_max_steps, or -dry_damping with -dry_relaxation legacy",
-             dry_max_steps_);
+             max_steps);
   PetscCall(VecCopy(integrator->Displacement(), u));
   PetscCall(PetscPrintf(ctx.comm,
                         "compression: dry stack at rest under sigma/E_f = %.4g: top layer %.6g, %" PetscInt_FMT

@@ -5,7 +5,8 @@ for Hertz alone and 1 for bending alone), so the modulus is a tangent about a pr
 must respond linearly to load increments small against the preload, its exponent must lie in the
 Hertz-bending range, and inline stacks must be stiffer than staggered ones by about the ratio the
 analytical model (python/lbfe/stack_modulus.py) predicts. The saturated run's two FE integrators
-(explicit central difference, the default, and implicit Newmark) must agree.
+(explicit central difference, the default, and implicit Newmark) must agree, and so must the
+explicit and the implicit dry relaxations.
 """
 
 from lbfe import consolidation, stack_modulus
@@ -111,3 +112,17 @@ def test_explicit_and_implicit_integrators_agree(run_lbfe, tmp_path):
     worst = float(abs(a - b).max() / abs(b).max())
     print(f"explicit vs implicit: worst difference {worst:.3g} of the largest settlement")
     assert worst < INTEGRATOR_TOLERANCE, worst
+
+
+def test_explicit_and_implicit_dry_relaxations_agree(run_lbfe, tmp_path):
+    """The dry rest states of the explicit dynamic relaxation (the default: central difference,
+    contact at u_{n+1}) and the implicit one (-dry_relaxation mode: damped Newmark in pseudo-time,
+    the contact implicit) are the same static equilibrium, so E_static and the preloaded top layer
+    agree to the relaxations' stopping tolerance (-dry_rtol 1e-6 of the top displacement): measured
+    8e-8 (E_static) on this stack. 1e-5 fails if either stops early or the explicit contact acts
+    a step late (that shifts the equilibrium by the lag's spring force)."""
+    explicit = dry_run(run_lbfe, tmp_path, "explicit", "-load", str(0.2 * PRELOAD))
+    mode = dry_run(run_lbfe, tmp_path, "mode", "-load", str(0.2 * PRELOAD), "-dry_relaxation", "mode")
+    a, b = explicit["estatic_over_ef"], mode["estatic_over_ef"]
+    assert abs(a / b - 1) < 1e-5, (a, b)
+    assert abs(explicit["preload_strain"] / mode["preload_strain"] - 1) < 1e-5
