@@ -56,12 +56,11 @@ FIBRE_CELL_OPTIONS = "-lbm_boundary interpolated"
 CONTACT_AMPLITUDE_DEFAULT = 0.5  # compression's -contact_amplitude default
 SCENE_L_FEA = 2.0  # compression's element size (-coupling_l_fea default), lattice units
 SCENE_SC, SCENE_SIGMA = 0.025, 0.005  # its -contact_sc, -contact_sigma defaults, in units of the element size
-# The dry relaxation's step limit (compression's -dry_max_steps; by default 200000 steps of the explicit
-# relaxation, 20000 of the implicit ones) for the sparse stacks: at d = 9 lu the staggered n = 0.85
-# column (s/d = 5.2, long soft spans, slow lowest mode) did not come to rest within 20000 implicit
-# steps; the driver gives the points from this porosity up a larger budget (the explicit steps are
-# ~10 times cheaper and ~4-8 times as many as the implicit ones).
-DRY_MAX_STEPS_HIGH, HIGH_POROSITY = 600000, 0.8
+# The dry relaxation's step limit (compression's -dry_max_steps; by default 20000 steps of the implicit
+# relaxation the study uses, 200000 of the explicit one) for the sparse stacks: at d = 9 lu the
+# staggered n = 0.85 column (s/d = 5.2, long soft spans, slow lowest mode) did not come to rest within
+# 20000 steps; the driver gives the points from this porosity up a larger budget.
+DRY_MAX_STEPS_HIGH, HIGH_POROSITY = 60000, 0.8
 CSV_NAME, TABLE_NAME = "microstructure.csv", "microstructure.md"
 # user_options keys that are not the study's own (job scripts add them).
 IGNORED_USER_OPTIONS = {"output", "options_file", "checkpoint_dir", "checkpoint_interval", "restart"}

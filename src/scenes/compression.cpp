@@ -142,6 +142,7 @@ class CompressionScene : public Scene {
   PetscErrorCode Relax(RunContext &ctx, fem::ElasticSolid &solid, fem::SolidSurface &surface, double stress, Vec u,
                        std::vector<double> *uz);
   PetscErrorCode DryPseudoTime(RunContext &ctx, fem::NewmarkParameters *np) const;
+  PetscErrorCode CheckDryExplicitSpeed(RunContext &ctx, fem::TimeIntegrator &integrator, PetscInt step) const;
   PetscErrorCode DryExplicitStep(RunContext &ctx, fem::ElasticSolid &solid, contact::SolidContact &contact,
                                  double stress, fem::NewmarkParameters *np) const;
   PetscErrorCode PreloadedStart(fem::ElasticSolid &solid, fem::SolidSurface &surface, contact::SolidContact &contact,
@@ -178,7 +179,7 @@ class CompressionScene : public Scene {
   PetscReal run_time_ = 1.0, ramp_time_ = 0.3, margin_ = 1.0, permeability_ = 0, static_modulus_ = 0, preload_ = 2e-4;
   PetscReal gamma_ = 0.5, stiffness_damping_ = 0.0, dry_damping_ = 0.005, tangent_scale_ = 4.0;
   PetscInt dry_max_steps_ = 0, tangent_interval_ = 1, integrator_choice_ = 0;  // dry steps 0: by method
-  PetscInt dry_relaxation_ = 0;  // 0: explicit, 1: mode (implicit, the lowest mode's step), 2: legacy
+  PetscInt dry_relaxation_ = 0;  // 0: mode (implicit, the lowest mode's step), 1: explicit, 2: legacy
   PetscReal dry_step_ = 0.3, dry_rtol_ = 1e-6, dry_tangent_scale_ = 1.5;
   PetscBool implicit_ = PETSC_TRUE, predictor_ = PETSC_TRUE;
   scenes::FeltInputs felt_;         // SI inputs (none: lattice units)
@@ -258,11 +259,12 @@ PetscErrorCode CompressionScene::ReadOptions(RunContext &ctx) {
                      "dry relaxation: step limit (0: 200000 explicit, whose steps are ~10x cheaper, 20000 otherwise)",
                      &dry_max_steps_, 0));
   PetscCall(opts.Choice("-dry_relaxation",
-                        "dry relaxation: explicit (the central difference at 0.8 of its critical step, the mass "
-                        "damping 2 omega_1 of the column's estimated lowest mode, the contact at u_{n+1}), mode "
-                        "(implicit: pseudo-time step -dry_step/omega_1, the same damping, dissipative Newmark gamma "
-                        "= 1) or legacy (implicit, unit steps, damping -dry_damping, -newmark_gamma; ~4000 steps)",
-                        {"explicit", "mode", "legacy"}, &dry_relaxation_));
+                        "dry relaxation: mode (implicit: pseudo-time step -dry_step/omega_1 and the mass damping "
+                        "2 omega_1 of the column's estimated lowest mode omega_1, dissipative Newmark gamma = 1), "
+                        "explicit (the central difference at 0.8 of its critical step, the same damping, the "
+                        "contact at u_{n+1}: ~3x faster where stable, the demo's) or legacy (implicit, unit steps, "
+                        "damping -dry_damping, -newmark_gamma; ~4000 steps)",
+                        {"mode", "explicit", "legacy"}, &dry_relaxation_));
   PetscCall(opts.Real("-dry_step", "dry relaxation (mode): the pseudo-time step times the lowest mode's frequency",
                       &dry_step_, 0.01, 3));
   PetscCall(opts.Real("-dry_rtol",
@@ -506,7 +508,7 @@ PetscErrorCode CompressionScene::DryPseudoTime(RunContext &ctx, fem::NewmarkPara
   PetscFunctionReturn(0);
 }
 
-// -dry_relaxation explicit (the default): dynamic relaxation with the central difference and the
+// -dry_relaxation explicit: dynamic relaxation with the central difference and the
 // lumped mass of the real solid at 0.8 of the critical step of the elastic and the contact stiffness
 // together (the contact's taken at twice the crossings' load, for the overshoot of a suddenly
 // applied load), with the mass damping 2 omega_1 of DryPseudoTime's lowest-mode estimate. Modes
@@ -532,6 +534,23 @@ PetscErrorCode CompressionScene::DryExplicitStep(RunContext &ctx, fem::ElasticSo
   np->gamma = 0.5;
   np->rayleigh_mass = damping;
   ctx.summary.Derived("dry_pseudo_dt", np->dt);
+  PetscFunctionReturn(0);
+}
+
+// The explicit dry relaxation's guard: a quasi-static relaxation moves the solid by far less than
+// a lattice spacing a step, so a node faster than 0.1 lu a step means the central difference (or
+// its contact spring) has gone unstable: stop with the step and the option to change, before the
+// diverging surface reaches the contact search.
+PetscErrorCode CompressionScene::CheckDryExplicitSpeed(RunContext &ctx, fem::TimeIntegrator &integrator,
+                                                       PetscInt step) const {
+  PetscReal vmax;
+  PetscFunctionBeginUser;
+  PetscCall(VecNorm(integrator.Velocity(), NORM_INFINITY, &vmax));
+  const double dt = integrator.Parameters().dt;
+  PetscCheck(std::isfinite(vmax) && vmax * dt < 0.1, ctx.comm, PETSC_ERR_NOT_CONVERGED,
+             "compression: the explicit dry relaxation went unstable at step %" PetscInt_FMT
+             " (a node moved %.3g lu in one step of %.3g); use -dry_relaxation mode (implicit)",
+             step, (double)(vmax * dt), dt);
   PetscFunctionReturn(0);
 }
 
@@ -568,7 +587,7 @@ PetscErrorCode CompressionScene::Relax(RunContext &ctx, fem::ElasticSolid &solid
   PetscCall(solid.CreateVector(&F));
   PetscCall(scenes::AddColumnLoad(solid, geom_, stress, F));
   fem::NewmarkParameters np;
-  const bool legacy = dry_relaxation_ == 2, dynamic = dry_relaxation_ == 0;
+  const bool legacy = dry_relaxation_ == 2, dynamic = dry_relaxation_ == 1;
   const PetscInt max_steps = dry_max_steps_ > 0 ? dry_max_steps_ : dynamic ? 200000 : 20000;
   if (dynamic)
     PetscCall(DryExplicitStep(ctx, solid, contact, stress, &np));
@@ -599,6 +618,7 @@ PetscErrorCode CompressionScene::Relax(RunContext &ctx, fem::ElasticSolid &solid
       PetscCall(implicit.BeforeStep());
     PetscCall(integrator->Step());
     if (!dynamic) PetscCall(surface.Update(*integrator));
+    if (dynamic) PetscCall(CheckDryExplicitSpeed(ctx, *integrator, step));
     if (step % every) continue;
     PetscCall(scenes::LayerDisplacements(solid, geom_, integrator->Displacement(), uz));
     PetscCheck(std::isfinite(uz->back()), ctx.comm, PETSC_ERR_FP,

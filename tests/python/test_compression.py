@@ -115,14 +115,14 @@ def test_explicit_and_implicit_integrators_agree(run_lbfe, tmp_path):
 
 
 def test_explicit_and_implicit_dry_relaxations_agree(run_lbfe, tmp_path):
-    """The dry rest states of the explicit dynamic relaxation (the default: central difference,
-    contact at u_{n+1}) and the implicit one (-dry_relaxation mode: damped Newmark in pseudo-time,
-    the contact implicit) are the same static equilibrium, so E_static and the preloaded top layer
+    """The dry rest states of the explicit dynamic relaxation (-dry_relaxation explicit, the demo's:
+    central difference, contact at u_{n+1}) and the implicit one (mode, the default: damped Newmark
+    in pseudo-time, the contact implicit) are the same static equilibrium, so E_static and the preloaded top layer
     agree to the relaxations' stopping tolerance (-dry_rtol 1e-6 of the top displacement): measured
     8e-8 (E_static) on this stack. 1e-5 fails if either stops early or the explicit contact acts
     a step late (that shifts the equilibrium by the lag's spring force)."""
-    explicit = dry_run(run_lbfe, tmp_path, "explicit", "-load", str(0.2 * PRELOAD))
-    mode = dry_run(run_lbfe, tmp_path, "mode", "-load", str(0.2 * PRELOAD), "-dry_relaxation", "mode")
+    explicit = dry_run(run_lbfe, tmp_path, "explicit", "-load", str(0.2 * PRELOAD), "-dry_relaxation", "explicit")
+    mode = dry_run(run_lbfe, tmp_path, "mode", "-load", str(0.2 * PRELOAD))
     a, b = explicit["estatic_over_ef"], mode["estatic_over_ef"]
     assert abs(a / b - 1) < 1e-5, (a, b)
     assert abs(explicit["preload_strain"] / mode["preload_strain"] - 1) < 1e-5

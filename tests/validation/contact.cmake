@@ -73,3 +73,13 @@ lbfe_add_validation(compression_plate_impermeable TIMEOUT 300
 lbfe_add_validation(compression_plate_needs_fluid TIMEOUT 120
                     ARGS -scene compression -fluid none -plate impermeable
                     CHECKS "fail:-plate impermeable needs the saturated run")
+
+# The explicit dry relaxation's stability guard: on the sparse staggered n = 0.85 stack (d = 9, long
+# soft spans) its contact spring goes unstable in the second relaxation (step ~1170, a node moving
+# 0.14 lu a step at dt 0.205); the run must stop with the option to change (-dry_relaxation mode),
+# not diverge into the contact search (which, before the guard, grew to 24 GB and was OOM-killed).
+# ~15 s.
+lbfe_add_validation(compression_dry_explicit_unstable TIMEOUT 300
+                    ARGS -scene compression -fluid none -arrangement staggered -porosity 0.85 -diameter_lu 9
+                         -preload 5e-5 -load 1e-5 -dry_relaxation explicit
+                    CHECKS "fail:went unstable")
