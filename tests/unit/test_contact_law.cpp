@@ -4,61 +4,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <map>
 #include <random>
 
 #include "contact/law.h"
 #include "contact/surface_contact.h"
+#include "contact_geometry_fixture.h"
 
 namespace {
 
 using namespace lbfe::contact;
-
-// Icosphere of radius r at c (outward triangles), `level` subdivisions, appended to g as `body`.
-void AddIcosphere(ContactGeometry *g, double r, const Vec3 &c, int level, PetscInt body) {
-  const double t = (1 + std::sqrt(5.0)) / 2;
-  std::vector<Vec3> x = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
-                         {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
-  std::vector<std::array<PetscInt, 3>> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
-                                            {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                                            {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
-                                            {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
-  auto unit = [](Vec3 p) {
-    const double n = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
-    return Vec3{p[0] / n, p[1] / n, p[2] / n};
-  };
-  for (auto &p : x) p = unit(p);
-  for (int l = 0; l < level; ++l) {
-    std::map<std::pair<PetscInt, PetscInt>, PetscInt> mid;
-    auto midpoint = [&](PetscInt a, PetscInt b) {
-      auto key = std::make_pair(std::min(a, b), std::max(a, b));
-      auto it = mid.find(key);
-      if (it != mid.end()) return it->second;
-      x.push_back(unit({(x[a][0] + x[b][0]) / 2, (x[a][1] + x[b][1]) / 2, (x[a][2] + x[b][2]) / 2}));
-      return mid[key] = static_cast<PetscInt>(x.size() - 1);
-    };
-    std::vector<std::array<PetscInt, 3>> next;
-    for (const auto &tr : f) {
-      const PetscInt a = midpoint(tr[0], tr[1]), b = midpoint(tr[1], tr[2]), cc = midpoint(tr[2], tr[0]);
-      next.push_back({tr[0], a, cc});
-      next.push_back({tr[1], b, a});
-      next.push_back({tr[2], cc, b});
-      next.push_back({a, b, cc});
-    }
-    f = next;
-  }
-  const PetscInt base = static_cast<PetscInt>(g->x.size());
-  for (const auto &p : x) {
-    g->x.push_back({c[0] + r * p[0], c[1] + r * p[1], c[2] + r * p[2]});
-    g->v.push_back({0, 0, 0});
-  }
-  for (const auto &tr : f) {
-    g->tri.push_back({base + tr[0], base + tr[1], base + tr[2]});
-    g->body.push_back(body);
-    g->probe.push_back(1);
-    g->target.push_back(1);
-  }
-}
 
 ContactLaw StiffLaw() {
   ContactLaw law;
