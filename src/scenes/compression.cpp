@@ -142,6 +142,8 @@ class CompressionScene : public Scene {
   PetscErrorCode Relax(RunContext &ctx, fem::ElasticSolid &solid, fem::SolidSurface &surface, double stress, Vec u,
                        std::vector<double> *uz);
   PetscErrorCode DryPseudoTime(RunContext &ctx, fem::NewmarkParameters *np) const;
+  double DryLowestMode() const;
+  double CrossingTraction(double stress) const;
   PetscErrorCode CheckDryExplicitSpeed(RunContext &ctx, fem::TimeIntegrator &integrator, PetscInt step) const;
   PetscErrorCode DryExplicitStep(RunContext &ctx, fem::ElasticSolid &solid, contact::SolidContact &contact,
                                  double stress, fem::NewmarkParameters *np) const;
@@ -406,11 +408,9 @@ PetscErrorCode CompressionScene::Run(RunContext &ctx) {
   PetscCall(ChooseElementSize(ctx));
   // The contact law's stress scale: one crossing's load over one element's area, under the preload
   // if there is one (so that the law stays the same whatever load increment follows), else the load.
-  const double length = coupling_.l_fea,
-               stress = (sigmap_ > 0 ? sigmap_ : sigma0_) * geom_.s * geom_.s / (length * length);
-  law_.sc *= length;
-  law_.sigma *= length;
-  law_.amplitude *= stress;
+  law_.sc *= coupling_.l_fea;
+  law_.sigma *= coupling_.l_fea;
+  law_.amplitude *= CrossingTraction(sigmap_ > 0 ? sigmap_ : sigma0_);
   // 1. The column: the onset gap between layers, the mesh, the symmetry conditions.
   geom_.gap = law_.sc;
   ctx.summary.Derived("spacing_lu", geom_.s);
@@ -483,12 +483,25 @@ PetscErrorCode CompressionScene::Run(RunContext &ctx) {
 }
 
 // The dry relaxation's pseudo-time (the rest state does not depend on the mass or the damping).
-// mode (and explicit, DryExplicitStep, for its damping): the column's lowest mode, a fixed-free column of the beam
-// estimate's modulus M_est (= -compressibility rho_f c_s^2, ChooseStiffness) and density rho_s (1 - n), omega_1 = (pi /
-// 2H) sqrt(M_est / (rho_s (1 - n))), sets the step -dry_step / omega_1 and a critical mass damping 2 omega_1; Newmark
-// gamma = 1 (beta = 9/16) damps the modes the large step does not resolve (spectral radius 1/3 for omega dt >> 1),
-// which trapezoidal Newmark leaves ringing. legacy: unit steps of a solid of the fluid's density (dt =
-// sqrt(rho_s/rho_f)), damping -dry_damping per step, -newmark_gamma: ~4000 steps.
+// The column's lowest mode for the dry relaxations' damping: a fixed-free column of the beam
+// estimate's modulus M_est (= -compressibility rho_f c_s^2, ChooseStiffness) and density
+// rho_s (1 - n), omega_1 = (pi / 2H) sqrt(M_est / (rho_s (1 - n))).
+double CompressionScene::DryLowestMode() const {
+  const double m_est = compressibility_ * fluid_.rho0 / 3.0, rho = material_.rho * (1 - geom_.porosity);
+  return M_PI / (2 * geom_.Height()) * std::sqrt(m_est / rho);
+}
+
+// One crossing's load over one element's area at the column stress `stress`: the contact law's
+// stress scale and the traction its stiffness estimates take.
+double CompressionScene::CrossingTraction(double stress) const {
+  return stress * geom_.s * geom_.s / (coupling_.l_fea * coupling_.l_fea);
+}
+
+// mode: the step -dry_step / omega_1 (DryLowestMode) and a critical mass damping 2 omega_1; Newmark
+// gamma = 1 (beta = 9/16) damps the modes the large step does not resolve (spectral radius 1/3 for
+// omega dt >> 1), which trapezoidal Newmark leaves ringing. legacy: unit steps of a solid of the
+// fluid's density (dt = sqrt(rho_s/rho_f)), damping -dry_damping per step, -newmark_gamma: ~4000
+// steps.
 PetscErrorCode CompressionScene::DryPseudoTime(RunContext &ctx, fem::NewmarkParameters *np) const {
   PetscFunctionBeginUser;
   if (dry_relaxation_ == 2) {
@@ -496,8 +509,7 @@ PetscErrorCode CompressionScene::DryPseudoTime(RunContext &ctx, fem::NewmarkPara
     np->gamma = gamma_;
     np->rayleigh_mass = dry_damping_ / np->dt;
   } else {
-    const double m_est = compressibility_ * fluid_.rho0 / 3.0, rho = material_.rho * (1 - geom_.porosity);
-    const double omega = M_PI / (2 * geom_.Height()) * std::sqrt(m_est / rho);
+    const double omega = DryLowestMode();
     np->dt = dry_step_ / omega;
     np->gamma = 1.0;
     np->rayleigh_mass = 2 * omega;
@@ -511,7 +523,7 @@ PetscErrorCode CompressionScene::DryPseudoTime(RunContext &ctx, fem::NewmarkPara
 // -dry_relaxation explicit: dynamic relaxation with the central difference and the
 // lumped mass of the real solid at 0.8 of the critical step of the elastic and the contact stiffness
 // together (the contact's taken at twice the crossings' load, for the overshoot of a suddenly
-// applied load), with the mass damping 2 omega_1 of DryPseudoTime's lowest-mode estimate. Modes
+// applied load), with the mass damping 2 omega_1 of the lowest-mode estimate (DryLowestMode). Modes
 // above it decay as e^{-omega_1 t}; the estimate's modulus is about twice the stack's tangent, which
 // overdamps the true lowest mode and sets the step count (docs/compression.md). A step costs one
 // product with K and one contact evaluation instead of a solve with the factored tangent.
@@ -521,10 +533,10 @@ PetscErrorCode CompressionScene::DryExplicitStep(RunContext &ctx, fem::ElasticSo
   double m_a;
   PetscReal omega_el;
   PetscFunctionBeginUser;
-  PetscCall(DryPseudoTime(ctx, np));
-  const double damping = np->rayleigh_mass;
+  const double omega_1 = DryLowestMode();
+  ctx.summary.Derived("dry_lowest_mode_estimate", omega_1);
   PetscCall(contact.MinMassPerArea(solid.LumpedMass(), &m_a));
-  const double traction = 2 * stress * geom_.s * geom_.s / (coupling_.l_fea * coupling_.l_fea);
+  const double traction = CrossingTraction(2 * stress);
   const double dt_contact =
       contact::CriticalTimeStep(contact.Geometry().Parameters().law, m_a, traction, contact.MaxCurvatureSum());
   PetscCall(fem::EstimateMaxFrequency(solid, &omega_el));
@@ -532,7 +544,7 @@ PetscErrorCode CompressionScene::DryExplicitStep(RunContext &ctx, fem::ElasticSo
   np->dt = 0.8 * contact::CombinedCriticalStep(omega_el, 0.0, dt_contact);
   np->beta = 0;
   np->gamma = 0.5;
-  np->rayleigh_mass = damping;
+  np->rayleigh_mass = 2 * omega_1;
   ctx.summary.Derived("dry_pseudo_dt", np->dt);
   PetscFunctionReturn(0);
 }
@@ -880,7 +892,7 @@ PetscErrorCode CompressionScene::SetupWetSolid(RunContext &ctx, fem::ElasticSoli
   PetscCall(ContactSetupFor(true, &w->csetup));
   if (plate_) w->csetup.planes.push_back(contact::Plane{{0, 0, -1}, -w->z_plate, {0, 0, 0}});
   PetscCall(w->contact.Setup(surface, w->csetup, [](PetscInt tag) { return tag >= 1001 && tag < 2000; }));
-  contact_traction_ = (sigmap_ + sigma0_) * geom_.s * geom_.s / (coupling_.l_fea * coupling_.l_fea);
+  contact_traction_ = CrossingTraction(sigmap_ + sigma0_);
   ctx.summary.Derived("contact_traction_lu", contact_traction_);
   contact::ContactLaw wet_law = w->csetup.law;
   double dt_contact = 0;
