@@ -188,6 +188,7 @@ class CompressionScene : public Scene {
   scenes::FeltScales felt_scales_;  // with them, what maps the run onto the felt
   PetscInt plate_ = 0;              // scenes::PlateMode: none, permeable, impermeable
   PetscReal elements_across_ = 0;   // FE elements across a fibre (0: d / -coupling_l_fea)
+  PetscReal layer_ratio_ = 0.4;     // the fibres' axial element length over the section's
   PetscReal probe_spacing_ = 0.25;  // contact probes' spacing over the element size
   bool l_fea_given_ = false;        // -coupling_l_fea given
   PetscReal plate_mass_ = 1.0;
@@ -303,6 +304,10 @@ PetscErrorCode CompressionScene::ReadOptions(RunContext &ctx) {
                       "FE elements across a fibre, element size d/N (0: d/-coupling_l_fea, 4 at the default d = 8); "
                       "the saturated run's coupling needs d/N of 1 to 3 lattice spacings",
                       &elements_across_, 0));
+  PetscCall(opts.Real("-fe_layer_ratio",
+                      "the fibres' axial element length over the section's element size (the swept mesh's layers; "
+                      "0.4: bending within 2 % of Timoshenko at 12 across, docs/compression.md)",
+                      &layer_ratio_, 0.1, 2));
   PetscCall(coupling::ReadPartitioner(opts, &partitioner_));
   // The contact law in units of its scales (the element size, and the load of one crossing over
   // one element's area); Run scales it once the geometry and the load are known.
@@ -424,8 +429,8 @@ PetscErrorCode CompressionScene::Run(RunContext &ctx) {
   ctx.summary.Derived("contact_amplitude_lu", law_.amplitude);
   {
     ScopedTimer t(ctx.timers, Module::Setup);
-    PetscCall(scenes::BuildColumnSolid(ctx.comm, geom_, material_, coupling_.l_fea, ctx.Path("column.msh"),
-                                       partitioner_, &solid));
+    PetscCall(scenes::BuildColumnSolid(ctx.comm, geom_, material_, coupling_.l_fea, layer_ratio_,
+                                       ctx.Path("column.msh"), partitioner_, &solid));
     PetscCall(surface.Build(solid));
   }
   ctx.summary.Derived("fe_dofs", (long long)solid.NumGlobalDofs());

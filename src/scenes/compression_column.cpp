@@ -62,7 +62,8 @@ PetscErrorCode ColumnMeshFor(MPI_Comm comm, double d, double elements_across, do
 }
 
 PetscErrorCode BuildColumnSolid(MPI_Comm comm, const ColumnGeometry &g, const fem::Material &material, double l_fea,
-                                const std::string &mesh, fem::Partitioner partitioner, fem::ElasticSolid *solid) {
+                                double layer_ratio, const std::string &mesh, fem::Partitioner partitioner,
+                                fem::ElasticSolid *solid) {
   DM dm;
   PetscFunctionBeginUser;
   auto str = [](double v) {
@@ -74,7 +75,7 @@ PetscErrorCode BuildColumnSolid(MPI_Comm comm, const ColumnGeometry &g, const fe
   PetscCall(fem::GenerateMesh(comm,
                               {"column", "--d", str(g.d), "--s", str(g.s), "--layers", std::to_string(g.layers),
                                "--arrangement", geom::ArrangementName(g.arrangement), "--lfea", str(l_fea), "--dx", "1",
-                               "--z0", str(g.gap), "--layer-gap", str(g.gap)},
+                               "--z0", str(g.gap), "--layer-gap", str(g.gap), "--layer-ratio", str(layer_ratio)},
                               mesh));
   std::vector<fem::PhysicalGroup> groups;
   for (PetscInt k = 0; k < g.layers; ++k) {

@@ -60,10 +60,12 @@ struct ColumnMesh {
 PetscErrorCode ColumnMeshFor(MPI_Comm comm, double d, double elements_across, double l_fea, bool coupled,
                              ColumnMesh *mesh);
 
-// Meshes the column (lbfe.meshes column, element size l_fea lattice spacings), loads it and applies
-// the symmetry conditions. `mesh` is the path to write it to.
+// Meshes the column (lbfe.meshes column, element size l_fea lattice spacings on the section, axial
+// layers layer_ratio l_fea thick), loads it and applies the symmetry conditions. `mesh` is the path
+// to write it to.
 PetscErrorCode BuildColumnSolid(MPI_Comm comm, const ColumnGeometry &g, const fem::Material &material, double l_fea,
-                                const std::string &mesh, fem::Partitioner partitioner, fem::ElasticSolid *solid);
+                                double layer_ratio, const std::string &mesh, fem::Partitioner partitioner,
+                                fem::ElasticSolid *solid);
 
 // The applied stress sigma0 over the cell (force sigma0 s^2 down) on the top layer's fibre, spread
 // like its weight (a uniform traction on the top layer, docs/references.md, Consolidation's loaded drained surface).
