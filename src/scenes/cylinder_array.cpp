@@ -15,6 +15,7 @@
 #include "geometry/microstructure.h"
 #include "lbm/cell_flow.h"
 #include "lbm/references.h"
+#include "scenes/cell_flow_scene.h"
 #include "scenes/physical_inputs.h"
 #include "scenes/scene.h"
 
@@ -30,15 +31,8 @@ class CylinderArrayScene : public Scene {
                         true, false));
     PetscCall(opts.Real("-diameter_lu", "cylinder diameter in lattice units (sets the cell side)", &d_, 2.0));
     PetscCall(opts.Int("-thickness", "slab thickness along the cylinder axis (nodes)", &thickness_, 1));
-    PetscCall(opts.Bool(
-        "-match_lattice_fraction",
-        "with -lbm_boundary halfway, build the body so that its lattice solid fraction matches -solid_fraction",
-        &match_));
-    PetscCall(
-        opts.Real("-u_target", "superficial velocity the drive aims at (lattice units)", &u_target_, 0.0, 0.1, true));
-    PetscCall(lbm::ReadFluidOptions(opts, &setup_.fluid));
-    PetscCall(lbm::ReadSteadyOptions(opts, &setup_.steady));
-    PetscCall(ReadPhysicalInputs(opts, kPhysical, &si_));
+    PetscCall(ReadMatchLatticeFraction(opts, &match_));
+    PetscCall(ReadCellFlowOptions(opts, kPhysical, &u_target_, &setup_, &si_));
     PetscCall(opts.End());
     PetscFunctionReturn(0);
   }
@@ -59,17 +53,8 @@ class CylinderArrayScene : public Scene {
     auto build = [&](double c, std::unique_ptr<geom::Assembly> *cell) {
       return geom::BuildSquareArrayCell(ctx.comm, (double)L, c, (double)thickness_, cell);
     };
-    double c_build = c_;
-    // The interpolated boundary sees the exact surface; only the staircase needs the volume match.
-    if (match_ && setup_.fluid.boundary == lbm::StaticBoundary::HalfWay)
-      PetscCall(lbm::MatchLatticeSolidFraction(ctx.comm, c_, build, &c_build));
-    if (c_build != c_)
-      PetscCall(ctx.ReportAdjusted("solid_fraction", c_, c_build,
-                                   "the cylinder is built with this fraction so that its lattice solid fraction "
-                                   "matches the given one (-match_lattice_fraction)"));
     std::unique_ptr<geom::Assembly> cell;
-    PetscCall(build(c_build, &cell));
-    ctx.summary.Derived("solid_fraction_built", c_build);
+    PetscCall(BuildCellAtFraction(ctx, c_, match_, setup_.fluid.boundary, build, "cylinder", &cell));
 
     // 2. Drive: G from the reference drag at the target velocity, F/(μU) = G L² / (μ U).
     const double mu = setup_.fluid.rho0 * setup_.fluid.Viscosity();
@@ -83,12 +68,7 @@ class CylinderArrayScene : public Scene {
     setup_.axis = 0;
     setup_.drive = lbm::Drive::BodyForce;
     setup_.gradient = drag_ref * mu * u_target_ / ((double)L * L);
-    setup_.output_dir = ctx.output_dir;
-    setup_.name = "cylinder_array";
-    setup_.output_interval = ctx.output_interval;
-    setup_.progress_interval = ctx.progress_interval;
-    setup_.expected_velocity = u_target_;
-    setup_.checkpoint = &ctx.checkpoint;
+    SetCellFlowRun(ctx, "cylinder_array", u_target_, &setup_);
     ctx.summary.Derived("cell_side_lu", L);
     ctx.summary.Derived("radius_lu", radius);
     ctx.summary.Derived("viscosity_lu", setup_.fluid.Viscosity());
@@ -108,11 +88,7 @@ class CylinderArrayScene : public Scene {
     ctx.summary.Reference("drag_per_length", drag_ref);
     ctx.summary.Figure("permeability", K / (radius * radius));
     ctx.summary.Reference("permeability", M_PI / (c_ * drag_ref));
-    ctx.summary.Figure("superficial_velocity", r.velocity);
-    ctx.summary.Figure("force_balance", r.force_balance);
-    ctx.summary.Figure("mean_density", r.mean_density);
-    ctx.summary.Figure("steps", (double)r.steady.steps);
-    ctx.summary.Figure("converged", r.steady.converged ? 1.0 : 0.0);
+    ReportCellFlow(ctx, r);
     if (si_.Given()) {
       ctx.summary.Figure("superficial_velocity_m_s", units_.Velocity(r.velocity));
       // Per unit length: force rho dx^4/dt^2 over the length dx.

@@ -16,6 +16,7 @@
 #include "geometry/lattice.h"
 #include "geometry/microstructure.h"
 #include "lbm/cell_flow.h"
+#include "scenes/cell_flow_scene.h"
 #include "scenes/physical_inputs.h"
 #include "scenes/scene.h"
 
@@ -37,11 +38,7 @@ class FibreCellScene : public Scene {
     PetscCall(opts.Choice("-drive", "body force or periodic pressure jump", {"body", "pressure"}, &drive_));
     PetscCall(opts.Real("-fibre_diameter_m", "physical fibre diameter [m] (0: report K in lattice units only)",
                         &d_phys_, 0.0));
-    PetscCall(
-        opts.Real("-u_target", "superficial velocity the drive aims at (lattice units)", &u_target_, 0.0, 0.1, true));
-    PetscCall(lbm::ReadFluidOptions(opts, &setup_.fluid));
-    PetscCall(lbm::ReadSteadyOptions(opts, &setup_.steady));
-    PetscCall(ReadPhysicalInputs(opts, kPhysical, &si_));
+    PetscCall(ReadCellFlowOptions(opts, kPhysical, &u_target_, &setup_, &si_));
     PetscCall(opts.End());
     PetscFunctionReturn(0);
   }
@@ -95,12 +92,7 @@ class FibreCellScene : public Scene {
     setup_.axis = flow_ == 0 ? 2 : 0;
     setup_.drive = drive_ == 0 ? lbm::Drive::BodyForce : lbm::Drive::Pressure;
     setup_.gradient = mu * u_target_ / std::max(k_guess, 1e-3);
-    setup_.output_dir = ctx.output_dir;
-    setup_.name = "fibre_cell";
-    setup_.output_interval = ctx.output_interval;
-    setup_.progress_interval = ctx.progress_interval;
-    setup_.expected_velocity = u_target_;
-    setup_.checkpoint = &ctx.checkpoint;
+    SetCellFlowRun(ctx, "fibre_cell", u_target_, &setup_);
     ctx.summary.Derived("viscosity_lu", setup_.fluid.Viscosity());
     ctx.summary.Derived("gradient_lu", setup_.gradient);
 
@@ -113,11 +105,7 @@ class FibreCellScene : public Scene {
     const double K = mu * res.velocity / setup_.gradient;
     ctx.summary.Figure("permeability", K / (d_ * d_));
     if (d_phys_ > 0) ctx.summary.Figure("permeability_m2", K / (d_ * d_) * d_phys_ * d_phys_);
-    ctx.summary.Figure("superficial_velocity", res.velocity);
-    ctx.summary.Figure("force_balance", res.force_balance);
-    ctx.summary.Figure("mean_density", res.mean_density);
-    ctx.summary.Figure("steps", (double)res.steady.steps);
-    ctx.summary.Figure("converged", res.steady.converged ? 1.0 : 0.0);
+    ReportCellFlow(ctx, res);
     if (si_.Given()) {
       ctx.summary.Figure("superficial_velocity_m_s", units_.Velocity(res.velocity));
       ctx.summary.Figure("pressure_gradient_pa_m", units_.ForceDensity(setup_.gradient));

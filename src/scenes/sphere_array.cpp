@@ -14,6 +14,7 @@
 #include "geometry/microstructure.h"
 #include "lbm/cell_flow.h"
 #include "lbm/references.h"
+#include "scenes/cell_flow_scene.h"
 #include "scenes/physical_inputs.h"
 #include "scenes/scene.h"
 #include "scenes/sphere_cell_options.h"
@@ -27,15 +28,8 @@ class SphereArrayScene : public Scene {
     OptionsBlock opts(ctx.comm, "sphere-array: drag of a simple cubic sphere array", &ctx.summary.Options());
     PetscCall(opts.Begin());
     PetscCall(ReadSphereCellOptions(opts, 2.0, &c_, &d_));
-    PetscCall(opts.Bool(
-        "-match_lattice_fraction",
-        "with -lbm_boundary halfway, build the body so that its lattice solid fraction matches -solid_fraction",
-        &match_));
-    PetscCall(
-        opts.Real("-u_target", "superficial velocity the drive aims at (lattice units)", &u_target_, 0.0, 0.1, true));
-    PetscCall(lbm::ReadFluidOptions(opts, &setup_.fluid));
-    PetscCall(lbm::ReadSteadyOptions(opts, &setup_.steady));
-    PetscCall(ReadPhysicalInputs(opts, kPhysical, &si_));
+    PetscCall(ReadMatchLatticeFraction(opts, &match_));
+    PetscCall(ReadCellFlowOptions(opts, kPhysical, &u_target_, &setup_, &si_));
     PetscCall(opts.End());
     PetscFunctionReturn(0);
   }
@@ -55,17 +49,8 @@ class SphereArrayScene : public Scene {
     auto build = [&](double c, std::unique_ptr<geom::Assembly> *cell) {
       return geom::BuildSimpleCubicCell(ctx.comm, (double)L, c, cell);
     };
-    double c_build = c_;
-    // The interpolated boundary sees the exact surface; only the staircase needs the volume match.
-    if (match_ && setup_.fluid.boundary == lbm::StaticBoundary::HalfWay)
-      PetscCall(lbm::MatchLatticeSolidFraction(ctx.comm, c_, build, &c_build));
-    if (c_build != c_)
-      PetscCall(ctx.ReportAdjusted("solid_fraction", c_, c_build,
-                                   "the sphere is built with this fraction so that its lattice solid fraction matches "
-                                   "the given one (-match_lattice_fraction)"));
     std::unique_ptr<geom::Assembly> cell;
-    PetscCall(build(c_build, &cell));
-    ctx.summary.Derived("solid_fraction_built", c_build);
+    PetscCall(BuildCellAtFraction(ctx, c_, match_, setup_.fluid.boundary, build, "sphere", &cell));
 
     // 2. Drive: G from the reference drag at the target velocity, F = 6π μ a U K = G L³ (with SI
     //    inputs the target comes from -velocity_m_s, or from -pressure_gradient_pa_m by the same law).
@@ -80,12 +65,7 @@ class SphereArrayScene : public Scene {
     setup_.axis = 0;
     setup_.drive = lbm::Drive::BodyForce;
     setup_.gradient = 6.0 * M_PI * mu * radius * u_target_ * K_ref / std::pow((double)L, 3);
-    setup_.output_dir = ctx.output_dir;
-    setup_.name = "sphere_array";
-    setup_.output_interval = ctx.output_interval;
-    setup_.progress_interval = ctx.progress_interval;
-    setup_.expected_velocity = u_target_;
-    setup_.checkpoint = &ctx.checkpoint;
+    SetCellFlowRun(ctx, "sphere_array", u_target_, &setup_);
     ctx.summary.Derived("cell_side_lu", L);
     ctx.summary.Derived("radius_lu", radius);
     ctx.summary.Derived("viscosity_lu", setup_.fluid.Viscosity());
@@ -104,11 +84,7 @@ class SphereArrayScene : public Scene {
     ctx.summary.Figure("drag_coefficient", K);
     ctx.summary.Reference("drag_coefficient", K_ref);
     ctx.summary.Figure("drag_coefficient_dilute_series", lbm::SphereArrayDragDilute(c_));
-    ctx.summary.Figure("superficial_velocity", r.velocity);
-    ctx.summary.Figure("force_balance", r.force_balance);
-    ctx.summary.Figure("mean_density", r.mean_density);
-    ctx.summary.Figure("steps", (double)r.steady.steps);
-    ctx.summary.Figure("converged", r.steady.converged ? 1.0 : 0.0);
+    ReportCellFlow(ctx, r);
     if (si_.Given()) {
       ctx.summary.Figure("superficial_velocity_m_s", units_.Velocity(r.velocity));
       ctx.summary.Figure("drag_force_per_sphere_n", units_.Force(setup_.gradient * std::pow((double)L, 3)));
