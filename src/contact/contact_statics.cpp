@@ -17,6 +17,11 @@ PetscErrorCode ReadStaticsOptions(OptionsBlock &opts, StaticsParameters *p) {
                      &p->anderson_depth, 0, 50));
   PetscCall(opts.Int("-contact_statics_refresh", "static contact solve: iterations between tangent refreshes",
                      &p->refresh_interval, 1));
+  PetscCall(opts.Int("-contact_statics_newton_it",
+                     "static contact solve: the first iterations that refresh the tangent every time",
+                     &p->newton_iterations, 0));
+  PetscCall(opts.Real("-contact_statics_tangent_scale", "static contact solve: the spring D over the lumped tangent",
+                      &p->tangent_scale, 0, 100));
   PetscCall(opts.Bool("-contact_statics_monitor", "print every iteration of the static contact solve", &monitor));
   p->monitor = monitor;
   PetscFunctionReturn(0);

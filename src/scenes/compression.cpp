@@ -36,6 +36,7 @@
 #include "scenes/compression_column.h"
 #include "scenes/compression_plate.h"
 #include "scenes/compression_units.h"
+#include "scenes/dry_damping.h"
 #include "scenes/scene.h"
 
 namespace lbfe {
@@ -44,6 +45,8 @@ namespace {
 using scenes::ColumnGeometry;
 
 constexpr double kMaxStrain = 0.05;  // the small-strain range of the linear FE fibres
+// -dry_relaxation statics: the static solve's residual |K u - F - F_c| / |F_c| it must reach
+constexpr double kDryStaticsResidual = 1e-6;
 
 // The saturated run's cost per LB step by module (LB, FE, coupling, contact) and the coupling's by
 // stage, from the module timers between Start and Report: summary.json's ms_per_step,
@@ -140,9 +143,13 @@ class CompressionScene : public Scene {
   PetscErrorCode DryRun(RunContext &ctx, fem::ElasticSolid &solid, fem::SolidSurface &surface);
   PetscErrorCode ReportDryStrain(RunContext &ctx, const std::vector<double> &uz);
   PetscErrorCode Relax(RunContext &ctx, fem::ElasticSolid &solid, fem::SolidSurface &surface, double stress, Vec u,
-                       std::vector<double> *uz);
+                       std::vector<double> *uz, bool from_rest = false);
   PetscErrorCode DryPseudoTime(RunContext &ctx, fem::NewmarkParameters *np) const;
   double DryLowestMode() const;
+  PetscErrorCode DryStatics(RunContext &ctx, fem::ElasticSolid &solid, fem::SolidSurface &surface,
+                            contact::SolidContact &contact, PetscInt step, Vec F, Vec start, Vec u, bool *solved) const;
+  PetscErrorCode ReportRest(RunContext &ctx, contact::SolidContact &contact, double stress, double top, PetscInt steps,
+                            double seconds, PetscInt refreshes) const;
   double CrossingTraction(double stress) const;
   PetscErrorCode CheckDryExplicitSpeed(RunContext &ctx, fem::TimeIntegrator &integrator, PetscInt step) const;
   PetscErrorCode DryExplicitStep(RunContext &ctx, fem::ElasticSolid &solid, contact::SolidContact &contact,
@@ -181,15 +188,17 @@ class CompressionScene : public Scene {
   PetscReal run_time_ = 1.0, ramp_time_ = 0.3, margin_ = 1.0, permeability_ = 0, static_modulus_ = 0, preload_ = 2e-4;
   PetscReal gamma_ = 0.5, stiffness_damping_ = 0.0, dry_damping_ = 0.005, tangent_scale_ = 4.0;
   PetscInt dry_max_steps_ = 0, tangent_interval_ = 1, integrator_choice_ = 0;  // dry steps 0: by method
-  PetscInt dry_relaxation_ = 0;  // 0: mode (implicit, the lowest mode's step), 1: explicit, 2: legacy
+  PetscInt dry_relaxation_ = 0;  // 0: mode (implicit, the lowest mode's step), 1: explicit, 2: legacy, 3: adaptive
   PetscReal dry_step_ = 0.3, dry_rtol_ = 1e-6, dry_tangent_scale_ = 1.5;
-  PetscBool implicit_ = PETSC_TRUE, predictor_ = PETSC_TRUE;
-  scenes::FeltInputs felt_;         // SI inputs (none: lattice units)
-  scenes::FeltScales felt_scales_;  // with them, what maps the run onto the felt
-  PetscInt plate_ = 0;              // scenes::PlateMode: none, permeable, impermeable
-  PetscReal elements_across_ = 0;   // FE elements across a fibre (0: d / -coupling_l_fea)
-  PetscReal probe_spacing_ = 0.25;  // contact probes' spacing over the element size
-  bool l_fea_given_ = false;        // -coupling_l_fea given
+  PetscBool implicit_ = PETSC_TRUE, predictor_ = PETSC_TRUE, dry_monitor_ = PETSC_FALSE;
+  contact::StaticsParameters statics_;  // -dry_relaxation statics: the static solve near rest
+  PetscReal dry_switch_rtol_ = 0.2;     // ... once the distance still to go is below this
+  scenes::FeltInputs felt_;             // SI inputs (none: lattice units)
+  scenes::FeltScales felt_scales_;      // with them, what maps the run onto the felt
+  PetscInt plate_ = 0;                  // scenes::PlateMode: none, permeable, impermeable
+  PetscReal elements_across_ = 0;       // FE elements across a fibre (0: d / -coupling_l_fea)
+  PetscReal probe_spacing_ = 0.25;      // contact probes' spacing over the element size
+  bool l_fea_given_ = false;            // -coupling_l_fea given
   PetscReal plate_mass_ = 1.0;
   lbm::FluidParams fluid_;
   coupling::CouplingParameters coupling_;
@@ -265,14 +274,28 @@ PetscErrorCode CompressionScene::ReadOptions(RunContext &ctx) {
                         "2 omega_1 of the column's estimated lowest mode omega_1, dissipative Newmark gamma = 1), "
                         "explicit (the central difference at 0.8 of its critical step, the same damping, the "
                         "contact at u_{n+1}: ~3x faster where stable, the demo's) or legacy (implicit, unit steps, "
-                        "damping -dry_damping, -newmark_gamma; ~4000 steps)",
-                        {"mode", "explicit", "legacy"}, &dry_relaxation_));
+                        "damping -dry_damping, -newmark_gamma; ~4000 steps) or adaptive (explicit, the mass damping "
+                        "critical for the lowest mode as the motion's Rayleigh quotient finds it)",
+                        {"mode", "explicit", "legacy", "adaptive", "statics"}, &dry_relaxation_));
   PetscCall(opts.Real("-dry_step", "dry relaxation (mode): the pseudo-time step times the lowest mode's frequency",
                       &dry_step_, 0.01, 3));
   PetscCall(opts.Real("-dry_rtol",
                       "dry relaxation (mode): at rest when the distance still to go, estimated from the layers' "
                       "last moves and their decay, is below this times the top layer's displacement",
                       &dry_rtol_, 1e-12, 1e-3));
+  // From near rest the contact set is settled: one factor, a long mixing history (measured: 35
+  // iterations on the demo's increment), converged well below the relaxation's -dry_rtol.
+  statics_.anderson_depth = 30;
+  statics_.newton_iterations = 1;
+  statics_.refresh_interval = 1000;
+  statics_.max_iterations = 80;
+  statics_.rtol = 1e-9;
+  PetscCall(contact::ReadStaticsOptions(opts, &statics_));
+  PetscCall(opts.Real("-dry_switch_rtol",
+                      "dry relaxation (statics): the static solve starts when the distance still to go is below "
+                      "this times the top layer's displacement",
+                      &dry_switch_rtol_, 1e-9, 0.5));
+  PetscCall(opts.Bool("-dry_monitor", "dry relaxation: print every sample of the rest test", &dry_monitor_));
   PetscCall(opts.Real("-dry_tangent_scale",
                       "dry relaxation (mode): the implicit contact spring over the lumped contact tangent (the "
                       "saturated run's is -contact_tangent_scale)",
@@ -544,7 +567,7 @@ PetscErrorCode CompressionScene::DryExplicitStep(RunContext &ctx, fem::ElasticSo
   np->dt = 0.8 * contact::CombinedCriticalStep(omega_el, 0.0, dt_contact);
   np->beta = 0;
   np->gamma = 0.5;
-  np->rayleigh_mass = 2 * omega_1;
+  np->rayleigh_mass = dry_relaxation_ >= 3 ? 0.0 : 2 * omega_1;  // adaptive: scenes::AdaptiveDamping's
   ctx.summary.Derived("dry_pseudo_dt", np->dt);
   PetscFunctionReturn(0);
 }
@@ -563,6 +586,40 @@ PetscErrorCode CompressionScene::CheckDryExplicitSpeed(RunContext &ctx, fem::Tim
              "compression: the explicit dry relaxation went unstable at step %" PetscInt_FMT
              " (a node moved %.3g lu in one step of %.3g); use -dry_relaxation mode (implicit)",
              step, (double)(vmax * dt), dt);
+  PetscFunctionReturn(0);
+}
+
+// -dry_relaxation statics: near rest, the static equilibrium K u = F + F_c(u) directly from the
+// relaxation's state (contact::ContactStatics: the fixed point of the spring K + D, one Cholesky
+// factor, Anderson mixing), which from there converges in a few tens of iterations where the
+// relaxation would take thousands of steps. (From the unloaded stack it does not: the contact sets
+// still switch.) `solved`: its equilibrium is in `u`; else the surface is back at the relaxation's.
+PetscErrorCode CompressionScene::DryStatics(RunContext &ctx, fem::ElasticSolid &solid, fem::SolidSurface &surface,
+                                            contact::SolidContact &contact, PetscInt step, Vec F, Vec start, Vec u,
+                                            bool *solved) const {
+  contact::ContactStatics statics;
+  contact::StaticsReport report;
+  Vec x;
+  PetscFunctionBeginUser;
+  const double t0 = MPI_Wtime();
+  PetscCall(VecDuplicate(start, &x));
+  PetscCall(VecCopy(start, x));
+  PetscCall(statics.Setup(solid, surface, contact, statics_));
+  PetscCall(statics.Solve(F, x, &report));
+  // An equilibrium with the fibres apart (a solve that went astray passes them through each other).
+  *solved = report.converged && report.residual <= kDryStaticsResidual && contact.Totals().min_gap > 0;
+  PetscCall(PetscPrintf(ctx.comm,
+                        "compression: dry statics from step %" PetscInt_FMT ": %" PetscInt_FMT
+                        " iterations, %" PetscInt_FMT " factorisations, last change %.3g, residual %.3g (%.3g s)%s\n",
+                        step, report.iterations, report.factorizations, (double)report.change, (double)report.residual,
+                        MPI_Wtime() - t0, *solved ? "" : ": not converged, the relaxation goes on"));
+  ctx.summary.Derived("dry_statics_iterations", (double)report.iterations);
+  ctx.summary.Derived("dry_statics_residual", (double)report.residual);
+  if (*solved)
+    PetscCall(VecCopy(x, u));
+  else
+    PetscCall(surface.Update(start, nullptr));
+  PetscCall(VecDestroy(&x));
   PetscFunctionReturn(0);
 }
 
@@ -586,7 +643,7 @@ static double RestEstimate(const std::vector<double> &moves) {
 // the faceted crossings of coarse fibres switch their contact sets between iterations, which damped
 // dynamics rides through.) `u` holds the start and returns the rest state.
 PetscErrorCode CompressionScene::Relax(RunContext &ctx, fem::ElasticSolid &solid, fem::SolidSurface &surface,
-                                       double stress, Vec u, std::vector<double> *uz) {
+                                       double stress, Vec u, std::vector<double> *uz, bool from_rest) {
   contact::SolidContact contact;
   contact::ContactSetup setup;
   contact::ImplicitContact implicit;
@@ -598,8 +655,21 @@ PetscErrorCode CompressionScene::Relax(RunContext &ctx, fem::ElasticSolid &solid
   PetscCall(contact.Setup(surface, setup, [](PetscInt tag) { return tag >= 1001 && tag < 2000; }));
   PetscCall(solid.CreateVector(&F));
   PetscCall(scenes::AddColumnLoad(solid, geom_, stress, F));
+  if (dry_relaxation_ == 4 && from_rest) {  // the increment: the preload's rest state is near enough
+    bool done = false;
+    PetscCall(DryStatics(ctx, solid, surface, contact, 0, F, u, u, &done));
+    if (done) {
+      PetscCall(scenes::LayerDisplacements(solid, geom_, u, uz));
+      PetscCall(ReportRest(ctx, contact, stress, uz->back(), 0, MPI_Wtime() - t0, 0));
+      PetscCall(VecDestroy(&F));
+      PetscFunctionReturn(0);
+    }
+  }
   fem::NewmarkParameters np;
-  const bool legacy = dry_relaxation_ == 2, dynamic = dry_relaxation_ == 1;
+  const bool legacy = dry_relaxation_ == 2, adaptive = dry_relaxation_ >= 3, dynamic = dry_relaxation_ == 1 || adaptive;
+  bool solved = false;
+  int statics_tries = dry_relaxation_ == 4 ? 3 : 0;  // at -dry_switch_rtol, then 10x and 100x nearer rest
+  double switch_rtol = dry_switch_rtol_;
   const PetscInt max_steps = dry_max_steps_ > 0 ? dry_max_steps_ : dynamic ? 200000 : 20000;
   if (dynamic)
     PetscCall(DryExplicitStep(ctx, solid, contact, stress, &np));
@@ -609,6 +679,8 @@ PetscErrorCode CompressionScene::Relax(RunContext &ctx, fem::ElasticSolid &solid
   PetscCall(integrator->Initialize(u, nullptr));
   PetscCall(surface.Update(*integrator));
   contact::ExplicitContact explicit_contact;
+  scenes::AdaptiveDamping damping;
+  if (adaptive) PetscCall(damping.Setup(solid, *integrator, DryLowestMode()));
   if (dynamic) {
     PetscCall(explicit_contact.Setup(solid, *integrator, contact));
   } else {
@@ -623,15 +695,17 @@ PetscErrorCode CompressionScene::Relax(RunContext &ctx, fem::ElasticSolid &solid
   std::vector<double> previous(geom_.layers, 0.0), moves;
   PetscInt step = 0;
   bool rest = false;
-  for (step = 1; step <= max_steps && !rest; ++step) {
+  for (step = 1; step <= max_steps && !rest && !solved; ++step) {
     if (dynamic)
       PetscCall(explicit_contact.BeforeStep());
     else
       PetscCall(implicit.BeforeStep());
+    if (adaptive) PetscCall(damping.AddDampingForce());
     PetscCall(integrator->Step());
     if (!dynamic) PetscCall(surface.Update(*integrator));
     if (dynamic) PetscCall(CheckDryExplicitSpeed(ctx, *integrator, step));
     if (step % every) continue;
+    if (adaptive) PetscCall(damping.Sample());
     PetscCall(scenes::LayerDisplacements(solid, geom_, integrator->Displacement(), uz));
     PetscCheck(std::isfinite(uz->back()), ctx.comm, PETSC_ERR_FP,
                "compression: the dry relaxation diverged at step %" PetscInt_FMT "; raise -contact_sigma", step);
@@ -645,20 +719,37 @@ PetscErrorCode CompressionScene::Relax(RunContext &ctx, fem::ElasticSolid &solid
     }
     moves.push_back(change);
     rest = RestEstimate(moves) <= dry_rtol_ * std::fabs(uz->back());
+    if (statics_tries > 0 && RestEstimate(moves) <= switch_rtol * std::fabs(uz->back())) {
+      --statics_tries;  // if it fails, the relaxation goes on from where it was
+      switch_rtol *= 0.1;
+      PetscCall(DryStatics(ctx, solid, surface, contact, step, F, integrator->Displacement(), u, &solved));
+      if (solved) PetscCall(scenes::LayerDisplacements(solid, geom_, u, uz));
+    }
+    if (dry_monitor_)
+      PetscCall(PetscPrintf(
+          ctx.comm, "  dry %" PetscInt_FMT ": top layer %.10g, move %.3e, still to go %.3e, damping omega %.4g\n", step,
+          uz->back(), change, RestEstimate(moves), adaptive ? damping.Omega() : np.rayleigh_mass / 2));
   }
-  PetscCheck(rest, ctx.comm, PETSC_ERR_NOT_CONVERGED,
+  PetscCheck(rest || solved, ctx.comm, PETSC_ERR_NOT_CONVERGED,
              "compression: the dry stack did not come to rest in %" PetscInt_FMT
              " steps (top layer still moving); raise -dry_max_steps, or -dry_damping with -dry_relaxation legacy",
              max_steps);
-  PetscCall(VecCopy(integrator->Displacement(), u));
-  PetscCall(PetscPrintf(ctx.comm,
-                        "compression: dry stack at rest under sigma/E_f = %.4g: top layer %.6g, %" PetscInt_FMT
-                        " steps (%.3g s, %" PetscInt_FMT " tangent refreshes), smallest gap %.3g, %" PetscInt_FMT
-                        " probes in contact\n",
-                        stress / E_, uz->back(), step - 1, MPI_Wtime() - t0, implicit.Refreshes(),
-                        contact.Totals().min_gap, contact.Totals().active));
-  ctx.summary.Derived("dry_min_gap", contact.Totals().min_gap);
+  if (!solved) PetscCall(VecCopy(integrator->Displacement(), u));
+  PetscCall(ReportRest(ctx, contact, stress, uz->back(), step - 1, MPI_Wtime() - t0, implicit.Refreshes()));
+  if (adaptive) ctx.summary.Derived("dry_damping_omega", damping.Omega());
   PetscCall(VecDestroy(&F));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CompressionScene::ReportRest(RunContext &ctx, contact::SolidContact &contact, double stress, double top,
+                                            PetscInt steps, double seconds, PetscInt refreshes) const {
+  PetscFunctionBeginUser;
+  PetscCall(PetscPrintf(
+      ctx.comm,
+      "compression: dry stack at rest under sigma/E_f = %.4g: top layer %.6g, %" PetscInt_FMT
+      " steps (%.3g s, %" PetscInt_FMT " tangent refreshes), smallest gap %.3g, %" PetscInt_FMT " probes in contact\n",
+      stress / E_, top, steps, seconds, refreshes, contact.Totals().min_gap, contact.Totals().active));
+  ctx.summary.Derived("dry_min_gap", contact.Totals().min_gap);
   PetscFunctionReturn(0);
 }
 
@@ -684,7 +775,7 @@ PetscErrorCode CompressionScene::DryRun(RunContext &ctx, fem::ElasticSolid &soli
   if (static_modulus_ > 0) {
     m_static_ = static_modulus_ * E_;
   } else {
-    PetscCall(Relax(ctx, solid, surface, sigmap_ + sigma0_, u, &uz));
+    PetscCall(Relax(ctx, solid, surface, sigmap_ + sigma0_, u, &uz, sigmap_ > 0));
     PetscCall(ReportDryStrain(ctx, uz));
     PetscCall(fem::WriteSolidFields(solid, u, ctx.output_dir, "dry", 0, 0.0));
   }
