@@ -126,3 +126,30 @@ def test_explicit_and_implicit_dry_relaxations_agree(run_lbfe, tmp_path):
     a, b = explicit["estatic_over_ef"], mode["estatic_over_ef"]
     assert abs(a / b - 1) < 1e-5, (a, b)
     assert abs(explicit["preload_strain"] / mode["preload_strain"] - 1) < 1e-5
+
+
+def test_statics_dry_relaxation_and_adaptive_damping(run_lbfe, tmp_path):
+    """-dry_relaxation statics (the adaptive relaxation near rest, then the static solve; the
+    increment straight from the preload's rest state) against the adaptive relaxation alone (the
+    static solve cut to 2 iterations, so that each try fails and the relaxation goes on): the same
+    static equilibrium, E_static and the preload strain within 1e-5 (measured 1.1e-6 and 9.6e-7:
+    the relaxation stops within -dry_rtol 1e-6 of rest, the static solve at a residual of 2e-8).
+    The adaptive damping's frequency must be the column's lowest mode, the fixed-free
+    omega_1 = (pi / 2H) sqrt(E_static / (rho_s (1 - n))) of the preloaded height H and the measured
+    tangent: measured -1.2 % (the a-priori estimate it starts from is +35 %); 4 % fails if the
+    Rayleigh quotient of the motion does not find the lowest mode. ~8 s on a quiet core."""
+    import math
+    statics, fallback = tmp_path / "statics", tmp_path / "fallback"
+    p = run_lbfe(*DRY, "-dry_relaxation", "statics", "-output", statics, timeout=600)
+    assert p.returncode == 0, p.stdout[-3000:]
+    assert "not converged" not in p.stdout, p.stdout[-3000:]
+    p = run_lbfe(*DRY, "-dry_relaxation", "statics", "-contact_statics_max_it", "2", "-output", fallback, timeout=600)
+    assert p.returncode == 0, p.stdout[-3000:]
+    assert "not converged, the relaxation goes on" in p.stdout
+    a, b = load_summary(str(statics)), load_summary(str(fallback))
+    assert a.status == b.status == "completed"
+    for name in ("estatic_over_ef", "preload_strain"):
+        assert abs(a.figures[name] / b.figures[name] - 1) < 1e-5, (name, a.figures[name], b.figures[name])
+    d = b.derived
+    omega_1 = math.pi / (2 * d["column_height"]) * math.sqrt(d["m_static"] / (d["rho_s"] * (1 - d["porosity"])))
+    assert abs(d["dry_damping_omega"] / omega_1 - 1) < 0.04, (d["dry_damping_omega"], omega_1)
