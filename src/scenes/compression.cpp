@@ -726,9 +726,12 @@ PetscErrorCode CompressionScene::Relax(RunContext &ctx, fem::ElasticSolid &solid
       if (solved) PetscCall(scenes::LayerDisplacements(solid, geom_, u, uz));
     }
     if (dry_monitor_)
-      PetscCall(PetscPrintf(
-          ctx.comm, "  dry %" PetscInt_FMT ": top layer %.10g, move %.3e, still to go %.3e, damping omega %.4g\n", step,
-          uz->back(), change, RestEstimate(moves), adaptive ? damping.Omega() : np.rayleigh_mass / 2));
+      PetscCall(
+          PetscPrintf(ctx.comm,
+                      "  dry %" PetscInt_FMT ": top layer %.10g, move %.3e, still to go %.3e, damping omega %.4g, "
+                      "max traction %.4g (%.3g of the explicit step's)\n",
+                      step, uz->back(), change, RestEstimate(moves), adaptive ? damping.Omega() : np.rayleigh_mass / 2,
+                      contact.Totals().max_traction, contact.Totals().max_traction / CrossingTraction(2 * stress)));
   }
   PetscCheck(rest || solved, ctx.comm, PETSC_ERR_NOT_CONVERGED,
              "compression: the dry stack did not come to rest in %" PetscInt_FMT
