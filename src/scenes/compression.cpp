@@ -633,6 +633,25 @@ static double RestEstimate(const std::vector<double> &moves) {
   return rho < 1 ? moves[n - 1] * rho / (1 - rho) : INFINITY;
 }
 
+// The rest test on the layers' displacements `uz` sampled every few steps: legacy, the top layer
+// moved less than 1e-6 of itself since the last sample (after 200 steps); else the distance still to
+// go (RestEstimate of the largest layer's moves) is below `rtol` of the top layer's displacement.
+struct RestTest {
+  bool legacy;
+  std::vector<double> previous, moves;
+  double change = 0;
+  bool Sample(const std::vector<double> &uz, PetscInt step, double rtol) {
+    change = 0;
+    for (size_t k = legacy ? uz.size() - 1 : 0; k < uz.size(); ++k)
+      change = std::fmax(change, std::fabs(uz[k] - previous[k]));
+    previous = uz;
+    if (legacy) return step > 200 && change <= 1e-6 * std::fabs(uz.back());
+    moves.push_back(change);
+    return ToGo() <= rtol * std::fabs(uz.back());
+  }
+  double ToGo() const { return legacy ? INFINITY : RestEstimate(moves); }
+};
+
 // The dry stack under the same load and contact law, to rest: damped Newmark in pseudo-time
 // (DryPseudoTime) with the contact implicit, until it stops moving: with -dry_relaxation mode, when
 // the distance still to go (RestEstimate of the layers' moves) is below -dry_rtol of the top
@@ -692,7 +711,7 @@ PetscErrorCode CompressionScene::Relax(RunContext &ctx, fem::ElasticSolid &solid
   }
   // The explicit steps are small: the moves are sampled every 50 (their decay is then measurable).
   const PetscInt every = legacy ? 100 : dynamic ? 50 : 1;
-  std::vector<double> previous(geom_.layers, 0.0), moves;
+  RestTest test{legacy, std::vector<double>(geom_.layers, 0.0)};
   PetscInt step = 0;
   bool rest = false;
   for (step = 1; step <= max_steps && !rest && !solved; ++step) {
@@ -709,17 +728,8 @@ PetscErrorCode CompressionScene::Relax(RunContext &ctx, fem::ElasticSolid &solid
     PetscCall(scenes::LayerDisplacements(solid, geom_, integrator->Displacement(), uz));
     PetscCheck(std::isfinite(uz->back()), ctx.comm, PETSC_ERR_FP,
                "compression: the dry relaxation diverged at step %" PetscInt_FMT "; raise -contact_sigma", step);
-    double change = 0;
-    for (size_t k = legacy ? uz->size() - 1 : 0; k < uz->size(); ++k)
-      change = std::fmax(change, std::fabs((*uz)[k] - previous[k]));
-    previous = *uz;
-    if (legacy) {
-      rest = step > 200 && change <= 1e-6 * std::fabs(uz->back());
-      continue;
-    }
-    moves.push_back(change);
-    rest = RestEstimate(moves) <= dry_rtol_ * std::fabs(uz->back());
-    if (statics_tries > 0 && RestEstimate(moves) <= switch_rtol * std::fabs(uz->back())) {
+    rest = test.Sample(*uz, step, dry_rtol_);
+    if (statics_tries > 0 && test.ToGo() <= switch_rtol * std::fabs(uz->back())) {
       --statics_tries;  // if it fails, the relaxation goes on from where it was
       switch_rtol *= 0.1;
       PetscCall(DryStatics(ctx, solid, surface, contact, step, F, integrator->Displacement(), u, &solved));
@@ -730,7 +740,7 @@ PetscErrorCode CompressionScene::Relax(RunContext &ctx, fem::ElasticSolid &solid
           PetscPrintf(ctx.comm,
                       "  dry %" PetscInt_FMT ": top layer %.10g, move %.3e, still to go %.3e, damping omega %.4g, "
                       "max traction %.4g (%.3g of the explicit step's)\n",
-                      step, uz->back(), change, RestEstimate(moves), adaptive ? damping.Omega() : np.rayleigh_mass / 2,
+                      step, uz->back(), test.change, test.ToGo(), adaptive ? damping.Omega() : np.rayleigh_mass / 2,
                       contact.Totals().max_traction, contact.Totals().max_traction / CrossingTraction(2 * stress)));
   }
   PetscCheck(rest || solved, ctx.comm, PETSC_ERR_NOT_CONVERGED,
