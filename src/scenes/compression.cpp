@@ -273,9 +273,11 @@ PetscErrorCode CompressionScene::ReadOptions(RunContext &ctx) {
                         "dry relaxation: mode (implicit: pseudo-time step -dry_step/omega_1 and the mass damping "
                         "2 omega_1 of the column's estimated lowest mode omega_1, dissipative Newmark gamma = 1), "
                         "explicit (the central difference at 0.8 of its critical step, the same damping, the "
-                        "contact at u_{n+1}: ~3x faster where stable, the demo's) or legacy (implicit, unit steps, "
-                        "damping -dry_damping, -newmark_gamma; ~4000 steps) or adaptive (explicit, the mass damping "
-                        "critical for the lowest mode as the motion's Rayleigh quotient finds it)",
+                        "contact at u_{n+1}: ~3x faster where stable, the demo's), legacy (implicit, unit steps, "
+                        "damping -dry_damping, -newmark_gamma; ~4000 steps), adaptive (explicit, the mass damping "
+                        "critical for the lowest mode as the motion's Rayleigh quotient finds it) or statics "
+                        "(adaptive until -dry_switch_rtol of rest, then the static contact solve; the increment "
+                        "from the preload's rest state: 5-8x faster than explicit on the demo, stable at n = 0.85)",
                         {"mode", "explicit", "legacy", "adaptive", "statics"}, &dry_relaxation_));
   PetscCall(opts.Real("-dry_step", "dry relaxation (mode): the pseudo-time step times the lowest mode's frequency",
                       &dry_step_, 0.01, 3));
