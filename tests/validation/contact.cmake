@@ -83,3 +83,14 @@ lbfe_add_validation(compression_dry_explicit_unstable TIMEOUT 300
                     ARGS -scene compression -fluid none -arrangement staggered -porosity 0.85 -diameter_lu 9
                          -preload 5e-5 -load 1e-5 -dry_relaxation explicit
                     CHECKS "fail:went unstable")
+# The same sparse stack with -dry_relaxation statics (the adaptive relaxation near rest, then the
+# static contact solve; the increment straight from the preload's rest state, no explicit step):
+# it completes, at the rest state of the implicit relaxation (mode, 12 min on the loaded VM):
+# E_static/E_f 0.0021280413 (statics 0.0021280418), strain ~ stress^0.767 (Hertz-bending range).
+# -compressibility 0.02: at 0.1 this stiff stack's modulus is refused after the dry run (0.12 of the
+# fluid's bulk modulus); the dry results are dimensionless, the same to 12 digits. ~10 s (24 s on
+# the loaded VM).
+lbfe_add_validation(compression_dry_statics_sparse TIMEOUT 300
+                    ARGS -scene compression -fluid none -arrangement staggered -porosity 0.85 -diameter_lu 9
+                         -preload 5e-5 -load 1e-5 -dry_relaxation statics -compressibility 0.02
+                    CHECKS estatic_over_ef=0.0021280:0.00001 static_exponent=0.767:0.01)
