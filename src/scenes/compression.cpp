@@ -188,17 +188,19 @@ class CompressionScene : public Scene {
   PetscReal run_time_ = 1.0, ramp_time_ = 0.3, margin_ = 1.0, permeability_ = 0, static_modulus_ = 0, preload_ = 2e-4;
   PetscReal gamma_ = 0.5, stiffness_damping_ = 0.0, dry_damping_ = 0.005, tangent_scale_ = 4.0;
   PetscInt dry_max_steps_ = 0, tangent_interval_ = 1, integrator_choice_ = 0;  // dry steps 0: by method
-  PetscInt dry_relaxation_ = 0;  // 0: mode (implicit, the lowest mode's step), 1: explicit, 2: legacy, 3: adaptive
+  PetscInt dry_relaxation_ = 0;  // 0: mode (implicit), 1: explicit, 2: legacy, 3: adaptive, 4: statics
   PetscReal dry_step_ = 0.3, dry_rtol_ = 1e-6, dry_tangent_scale_ = 1.5;
   PetscBool implicit_ = PETSC_TRUE, predictor_ = PETSC_TRUE, dry_monitor_ = PETSC_FALSE;
+
   contact::StaticsParameters statics_;  // -dry_relaxation statics: the static solve near rest
   PetscReal dry_switch_rtol_ = 0.2;     // ... once the distance still to go is below this
-  scenes::FeltInputs felt_;             // SI inputs (none: lattice units)
-  scenes::FeltScales felt_scales_;      // with them, what maps the run onto the felt
-  PetscInt plate_ = 0;                  // scenes::PlateMode: none, permeable, impermeable
-  PetscReal elements_across_ = 0;       // FE elements across a fibre (0: d / -coupling_l_fea)
-  PetscReal probe_spacing_ = 0.25;      // contact probes' spacing over the element size
-  bool l_fea_given_ = false;            // -coupling_l_fea given
+
+  scenes::FeltInputs felt_;         // SI inputs (none: lattice units)
+  scenes::FeltScales felt_scales_;  // with them, what maps the run onto the felt
+  PetscInt plate_ = 0;              // scenes::PlateMode: none, permeable, impermeable
+  PetscReal elements_across_ = 0;   // FE elements across a fibre (0: d / -coupling_l_fea)
+  PetscReal probe_spacing_ = 0.25;  // contact probes' spacing over the element size
+  bool l_fea_given_ = false;        // -coupling_l_fea given
   PetscReal plate_mass_ = 1.0;
   lbm::FluidParams fluid_;
   coupling::CouplingParameters coupling_;
@@ -592,10 +594,10 @@ PetscErrorCode CompressionScene::CheckDryExplicitSpeed(RunContext &ctx, fem::Tim
 }
 
 // -dry_relaxation statics: near rest, the static equilibrium K u = F + F_c(u) directly from the
-// relaxation's state (contact::ContactStatics: the fixed point of the spring K + D, one Cholesky
-// factor, Anderson mixing), which from there converges in a few tens of iterations where the
-// relaxation would take thousands of steps. (From the unloaded stack it does not: the contact sets
-// still switch.) `solved`: its equilibrium is in `u`; else the surface is back at the relaxation's.
+// relaxation's state (contact::ContactStatics: the fixed point of the spring K + D, D twice the
+// lumped contact tangent, one Cholesky factor, Anderson mixing), which from there converges in a few tens of iterations
+// where the relaxation would take thousands of steps. (From the unloaded stack it does not: the contact sets still
+// switch.) `solved`: its equilibrium is in `u`; else the surface is back at the relaxation's.
 PetscErrorCode CompressionScene::DryStatics(RunContext &ctx, fem::ElasticSolid &solid, fem::SolidSurface &surface,
                                             contact::SolidContact &contact, PetscInt step, Vec F, Vec start, Vec u,
                                             bool *solved) const {
@@ -660,9 +662,13 @@ struct RestTest {
 // layer's displacement; legacy, when the top layer moves less than 1e-6 of itself over 100 steps
 // (at its decay of ~0.25 % a step, ~4.5e-6 still to go). Each step is a fixed-point iteration of
 // the contact spring against the true tangent, which sets the step count more than the step does
-// (docs/compression.md). (ContactStatics, the fixed-point solve the hertz scene uses, stalls here:
-// the faceted crossings of coarse fibres switch their contact sets between iterations, which damped
-// dynamics rides through.) `u` holds the start and returns the rest state.
+// (docs/compression.md). explicit and adaptive: the central difference (DryExplicitStep), adaptive
+// with scenes::AdaptiveDamping. (ContactStatics, the fixed-point solve the hertz scene uses, stalls
+// from the unloaded stack: the faceted crossings of coarse fibres switch their contact sets between
+// iterations, which damped dynamics rides through; near rest it converges, which statics uses:
+// DryStatics once the rest test's distance still to go is below -dry_switch_rtol, or at once when
+// `from_rest`, the start being the preload's rest state.) `u` holds the start and returns the rest
+// state.
 PetscErrorCode CompressionScene::Relax(RunContext &ctx, fem::ElasticSolid &solid, fem::SolidSurface &surface,
                                        double stress, Vec u, std::vector<double> *uz, bool from_rest) {
   contact::SolidContact contact;
