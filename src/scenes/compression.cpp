@@ -188,7 +188,7 @@ class CompressionScene : public Scene {
   PetscReal run_time_ = 1.0, ramp_time_ = 0.3, margin_ = 1.0, permeability_ = 0, static_modulus_ = 0, preload_ = 2e-4;
   PetscReal gamma_ = 0.5, stiffness_damping_ = 0.0, dry_damping_ = 0.005, tangent_scale_ = 4.0;
   PetscInt dry_max_steps_ = 0, tangent_interval_ = 1, integrator_choice_ = 0;  // dry steps 0: by method
-  PetscInt dry_relaxation_ = 0;  // 0: mode (implicit), 1: explicit, 2: legacy, 3: adaptive, 4: statics
+  PetscInt dry_relaxation_ = 4;  // 0: mode (implicit), 1: explicit, 2: legacy, 3: adaptive, 4: statics
   PetscReal dry_step_ = 0.3, dry_rtol_ = 1e-6, dry_tangent_scale_ = 1.5;
   PetscBool implicit_ = PETSC_TRUE, predictor_ = PETSC_TRUE, dry_monitor_ = PETSC_FALSE;
 
@@ -276,11 +276,12 @@ PetscErrorCode CompressionScene::ReadOptions(RunContext &ctx) {
                         "dry relaxation: mode (implicit: pseudo-time step -dry_step/omega_1 and the mass damping "
                         "2 omega_1 of the column's estimated lowest mode omega_1, dissipative Newmark gamma = 1), "
                         "explicit (the central difference at 0.8 of its critical step, the same damping, the "
-                        "contact at u_{n+1}: ~3x faster where stable, the demo's), legacy (implicit, unit steps, "
+                        "contact at u_{n+1}: ~3x faster than mode where stable), legacy (implicit, unit steps, "
                         "damping -dry_damping, -newmark_gamma; ~4000 steps), adaptive (explicit, the mass damping "
                         "critical for the lowest mode as the motion's Rayleigh quotient finds it) or statics "
-                        "(adaptive until -dry_switch_rtol of rest, then the static contact solve; the increment "
-                        "from the preload's rest state: 5-8x faster than explicit on the demo, stable at n = 0.85)",
+                        "(the default: adaptive until -dry_switch_rtol of rest, then the static contact solve; the "
+                        "increment from the preload's rest state: 5-8x faster than explicit on the demo, stable at "
+                        "n = 0.85)",
                         {"mode", "explicit", "legacy", "adaptive", "statics"}, &dry_relaxation_));
   PetscCall(opts.Real("-dry_step", "dry relaxation (mode): the pseudo-time step times the lowest mode's frequency",
                       &dry_step_, 0.01, 3));
@@ -591,10 +592,11 @@ PetscErrorCode CompressionScene::CheckDryExplicitSpeed(RunContext &ctx, fem::Tim
   PetscFunctionBeginUser;
   PetscCall(VecNorm(integrator.Velocity(), NORM_INFINITY, &vmax));
   const double dt = integrator.Parameters().dt;
-  PetscCheck(std::isfinite(vmax) && vmax * dt < 0.1, ctx.comm, PETSC_ERR_NOT_CONVERGED,
-             "compression: the explicit dry relaxation went unstable at step %" PetscInt_FMT
-             " (a node moved %.3g lu in one step of %.3g); use -dry_relaxation mode (implicit)",
-             step, (double)(vmax * dt), dt);
+  PetscCheck(
+      std::isfinite(vmax) && vmax * dt < 0.1, ctx.comm, PETSC_ERR_NOT_CONVERGED,
+      "compression: the explicit dry relaxation went unstable at step %" PetscInt_FMT
+      " (a node moved %.3g lu in one step of %.3g); use -dry_relaxation statics (the default) or mode (implicit)",
+      step, (double)(vmax * dt), dt);
   PetscFunctionReturn(0);
 }
 
@@ -724,7 +726,7 @@ PetscErrorCode CompressionScene::Relax(RunContext &ctx, fem::ElasticSolid &solid
   }
   // The explicit steps are small: the moves are sampled every 50 (their decay is then measurable).
   const PetscInt every = legacy ? 100 : dynamic ? 50 : 1;
-  RestTest test{legacy, std::vector<double>(geom_.layers, 0.0)};
+  RestTest test{legacy, std::vector<double>(geom_.layers, 0.0), {}};
   PetscInt step = 0;
   bool rest = false;
   for (step = 1; step <= max_steps && !rest && !solved; ++step) {
