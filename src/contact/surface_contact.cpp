@@ -33,12 +33,12 @@ void AddOuter(std::array<double, 6> *k, double s, const Vec3 &n) {
   (*k)[5] += s * n[2] * n[0];
 }
 
-// Barycentric weights of the centroids of the n x n sub-triangles of a triangle.
+// Barycentric weights of the centroids of the n x n sub-triangles of a triangle, n <=
+// SurfaceContact::kMaxSubdivisions (the callers check it: the cache holds at most ~1.1e5 weights).
 const std::vector<Vec3> &ProbeWeights(PetscInt n) {
-  static std::map<PetscInt, std::vector<Vec3>> cache;
-  auto it = cache.find(n);
-  if (it != cache.end()) return it->second;
-  std::vector<Vec3> w;
+  static std::vector<std::vector<Vec3>> cache(SurfaceContact::kMaxSubdivisions + 1);
+  std::vector<Vec3> &w = cache[std::clamp<PetscInt>(n, 0, SurfaceContact::kMaxSubdivisions)];
+  if (!w.empty() || n <= 0) return w;
   for (PetscInt i = 0; i < n; ++i)
     for (PetscInt j = 0; i + j < n; ++j) {
       const double a = (i + 1.0 / 3) / n, b = (j + 1.0 / 3) / n;
@@ -48,7 +48,7 @@ const std::vector<Vec3> &ProbeWeights(PetscInt n) {
         w.push_back({1 - c - d, c, d});
       }
     }
-  return cache.emplace(n, std::move(w)).first->second;
+  return w;
 }
 
 // A probe at barycentric weights w of triangle v: position (Position), velocity and mean
@@ -130,7 +130,33 @@ PetscErrorCode SurfaceContact::Setup(MPI_Comm comm, const ContactSetup &setup) {
 }
 
 PetscInt SurfaceContact::Subdivisions(double edge) const {
-  return std::max<PetscInt>(1, static_cast<PetscInt>(std::ceil(edge / setup_.probe_spacing - 1e-9)));
+  const double n = std::ceil(edge / setup_.probe_spacing - 1e-9);
+  if (!(n <= kMaxSubdivisions)) return kMaxSubdivisions + 1;  // also an edge of inf or NaN
+  return std::max<PetscInt>(1, static_cast<PetscInt>(n));
+}
+
+// Every probing and target triangle finite and at most kMaxSubdivisions probes per edge (checked
+// at each layout: until the next one no edge grows by more than the slack).
+PetscErrorCode SurfaceContact::CheckSurface(const ContactGeometry &g) const {
+  PetscFunctionBeginUser;
+  for (size_t t = 0; t < g.tri.size(); ++t) {
+    if (!g.probe[t] && !g.target[t]) continue;
+    const auto &v = g.tri[t];
+    const Vec3 &x0 = g.x[v[0]], &x1 = g.x[v[1]], &x2 = g.x[v[2]];
+    for (PetscInt k : v)
+      PetscCheck(std::isfinite(g.x[k][0]) && std::isfinite(g.x[k][1]) && std::isfinite(g.x[k][2]), PETSC_COMM_SELF,
+                 PETSC_ERR_FP,
+                 "contact: vertex %" PetscInt_FMT " of triangle %zu (body %" PetscInt_FMT
+                 ") is at (%g, %g, %g): the solid has diverged (reduce the time step)",
+                 k, t, g.body[t], g.x[k][0], g.x[k][1], g.x[k][2]);
+    const double edge = std::max({Norm(Sub(x1, x0)), Norm(Sub(x2, x1)), Norm(Sub(x0, x2))});
+    PetscCheck(Subdivisions(edge) <= kMaxSubdivisions, PETSC_COMM_SELF, PETSC_ERR_NOT_CONVERGED,
+               "contact: triangle %zu (body %" PetscInt_FMT ") has an edge %g long, more than %" PetscInt_FMT
+               " probe spacings of %g: the surface has diverged (reduce the time step) or the contact probe "
+               "spacing (-contact_probe_spacing) is far below the mesh size",
+               t, g.body[t], edge, kMaxSubdivisions, setup_.probe_spacing);
+  }
+  PetscFunctionReturn(0);
 }
 
 PetscInt SurfaceContact::ProbeSubdivisions(const Vec3 &x0, const Vec3 &x1, const Vec3 &x2, double twice_area,
@@ -248,7 +274,7 @@ bool SurfaceContact::LayoutStale(const ContactGeometry &g) const {
   const double limit = 0.25 * Slack() * Slack();
   for (size_t i = 0; i < g.x.size(); ++i) {
     const Vec3 d = Sub(g.x[i], layout_x_[i]);
-    if (Dot(d, d) > limit) return true;
+    if (!(Dot(d, d) <= limit)) return true;  // a NaN position too (CheckSurface refuses it)
   }
   const double turn = 0.5 * Slack() / RayLength();
   for (const LiveTriangle &lt : live_) {
@@ -556,6 +582,10 @@ void SurfaceContact::ProbePlane(const ContactGeometry &g, PetscInt t, size_t ip,
   if (lowest > reach) return;
   double area;
   const PetscInt ns = ProbeSubdivisions(x0, x1, x2, twice_area, &area);
+  if (ns > kMaxSubdivisions) {
+    too_fine_ = t;
+    return;
+  }
   for (const Vec3 &w : ProbeWeights(ns)) {
     const Vec3 px = Position(g, v, w);
     ++out->probes;
@@ -593,7 +623,9 @@ PetscErrorCode SurfaceContact::Evaluate(const ContactGeometry &g, ContactResult 
   out->min_gap = PETSC_MAX_REAL;
   out->max_traction = 0;
   out->active = out->probes = 0;
+  too_fine_ = -1;
   if (LayoutStale(g)) {
+    PetscCall(CheckSurface(g));
     if (setup_.body_contact) {
       Layout(g);
     } else {
@@ -621,6 +653,7 @@ PetscErrorCode SurfaceContact::Evaluate(const ContactGeometry &g, ContactResult 
       ++in;
     }
   }
+  if (too_fine_ >= 0) PetscCall(CheckSurface(g));  // a triangle near a plane grew too long: say which
   PetscFunctionReturn(0);
 }
 

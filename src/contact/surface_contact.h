@@ -79,7 +79,11 @@ class SurfaceContact {
   // Moves plane i (a plate under prescribed motion or load).
   void SetPlane(size_t i, const Plane &p) { setup_.planes[i] = p; }
   void SetLaw(const ContactLaw &law) { setup_.law = law; }
-  // Probes per triangle edge (n) for a triangle whose longest edge is `edge`.
+  // The most probes per triangle edge: more means a diverged surface (a triangle stretched far
+  // beyond its mesh size) or a probe spacing far below the mesh's; Evaluate refuses it.
+  static constexpr PetscInt kMaxSubdivisions = 64;
+  // Probes per triangle edge (n) for a triangle whose longest edge is `edge` (kMaxSubdivisions + 1
+  // for anything beyond, an infinite or NaN edge too).
   PetscInt Subdivisions(double edge) const;
   // The same for triangle (x0, x1, x2) of twice the given area, and the area each probe stands for.
   PetscInt ProbeSubdivisions(const Vec3 &x0, const Vec3 &x1, const Vec3 &x2, double twice_area, double *area) const;
@@ -94,6 +98,7 @@ class SurfaceContact {
     PetscInt tri;
     Vec3 shift;
   };
+  PetscErrorCode CheckSurface(const ContactGeometry &g) const;
   void BuildGrid(const ContactGeometry &g);
   bool LayoutStale(const ContactGeometry &g) const;
   bool PlanesMoved() const;
@@ -153,6 +158,7 @@ class SurfaceContact {
   std::vector<Vec3> layout_x_;                     // vertex positions at the layout
   size_t layout_tris_ = 0;
   PetscInt layouts_ = 0;
+  PetscInt too_fine_ = -1;  // a triangle near a plane with more than kMaxSubdivisions (Evaluate)
 };
 
 }  // namespace lbfe::contact

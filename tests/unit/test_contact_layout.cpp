@@ -118,4 +118,25 @@ TEST(ContactLayout, CachedCandidatesGiveTheForcesOfAFreshEvaluation) {
   EXPECT_GE(cached.Layouts(), 2);
 }
 
+// A diverging surface (one vertex flung far away, or NaN) is refused with an error at the next
+// layout instead of subdividing its stretched triangles without bound (an unstable run once filled
+// 24 GB with probe weights).
+TEST(ContactLayout, ADivergedSurfaceIsRefused) {
+  ContactSetup setup = SpheresSetup();
+  PetscPushErrorHandler(PetscReturnErrorHandler, nullptr);
+  for (double far : {1e3, std::nan("")}) {
+    ContactGeometry g = TwoSpheres();
+    SurfaceContact c;
+    ASSERT_EQ(c.Setup(PETSC_COMM_SELF, setup), 0);
+    ContactResult r;
+    ASSERT_EQ(c.Evaluate(g, &r), 0);
+    // Within the mesh's own range (an edge of 2 x 64 spacings) still evaluates.
+    g.x[0][2] += 2.0;
+    EXPECT_EQ(c.Evaluate(g, &r), 0);
+    g.x[0][2] = far;
+    EXPECT_NE(c.Evaluate(g, &r), 0) << "vertex at " << far;
+  }
+  PetscPopErrorHandler();
+}
+
 }  // namespace
