@@ -24,6 +24,40 @@ double Norm(const Vec3 &a) {
   return std::sqrt(Dot(a, a));
 }
 
+// The longest edge of triangle (x0, x1, x2): one square root (the same value as the largest of the
+// three norms, sqrt being monotone and correctly rounded).
+double MaxEdge(const Vec3 &x0, const Vec3 &x1, const Vec3 &x2) {
+  const Vec3 a = Sub(x1, x0), b = Sub(x2, x1), c = Sub(x0, x2);
+  return std::sqrt(std::max({Dot(a, a), Dot(b, b), Dot(c, c)}));
+}
+
+// The nearest of a probe's candidates (positions items[begin..end) in rays) hit by the ray from p
+// along the facing direction within [-depth, reach]: its position in rays (-1: none), the gap and
+// the hit's barycentric weights. A free function, so that the compiler may inline it.
+template <class Rays>
+PetscInt NearestHitOf(const Rays &rays, const PetscInt *items, PetscInt begin, PetscInt end, const Vec3 &p,
+                      double reach, double depth, double *gap, Vec3 *weights) {
+  double best = PETSC_MAX_REAL;
+  PetscInt hit = -1;
+  for (PetscInt j = begin; j < end; ++j) {
+    const PetscInt k = items[j];
+    const auto &r = rays[k];
+    if (r.item < 0) continue;
+    const Vec3 tv = Sub(p, r.a);
+    const double s = Dot(tv, r.R);
+    if (s < -depth || s > reach || s >= best) continue;
+    const double u = Dot(tv, r.P);
+    if (u < 0 || u > 1) continue;
+    const double w = Dot(tv, r.Q);
+    if (w < 0 || u + w > 1) continue;
+    best = s;
+    hit = k;
+    *weights = {1 - u - w, u, w};
+  }
+  *gap = best;
+  return hit;
+}
+
 void AddOuter(std::array<double, 6> *k, double s, const Vec3 &n) {
   (*k)[0] += s * n[0] * n[0];
   (*k)[1] += s * n[1] * n[1];
@@ -161,7 +195,7 @@ PetscErrorCode SurfaceContact::CheckSurface(const ContactGeometry &g) const {
 
 PetscInt SurfaceContact::ProbeSubdivisions(const Vec3 &x0, const Vec3 &x1, const Vec3 &x2, double twice_area,
                                            double *area) const {
-  const PetscInt ns = Subdivisions(std::max({Norm(Sub(x1, x0)), Norm(Sub(x2, x1)), Norm(Sub(x0, x2))}));
+  const PetscInt ns = Subdivisions(MaxEdge(x0, x1, x2));
   *area = 0.5 * twice_area / static_cast<double>(ns * ns);
   return ns;
 }
@@ -269,26 +303,55 @@ void SurfaceContact::Candidates(const Vec3 &lo, const Vec3 &hi, std::vector<Pets
 // The candidates hold while no vertex has moved more than half the slack since they were found
 // (two surfaces then have closed by at most the slack) and every live triangle still has the
 // probes it had (its subdivisions follow its edge lengths).
-bool SurfaceContact::LayoutStale(const ContactGeometry &g) const {
+// Computes the live triangles' current normals (LiveNormals) on the way.
+bool SurfaceContact::LayoutStale(const ContactGeometry &g) {
   if (layout_x_.size() != g.x.size() || layout_tris_ != g.tri.size()) return true;
   const double limit = 0.25 * Slack() * Slack();
   for (size_t i = 0; i < g.x.size(); ++i) {
     const Vec3 d = Sub(g.x[i], layout_x_[i]);
     if (!(Dot(d, d) <= limit)) return true;  // a NaN position too (CheckSurface refuses it)
   }
+  LiveNormals(g);
   const double turn = 0.5 * Slack() / RayLength();
-  for (const LiveTriangle &lt : live_) {
+  for (size_t i = 0; i < live_.size(); ++i) {
+    const LiveTriangle &lt = live_[i];
     const auto &v = g.tri[lt.tri];
-    const Vec3 &x0 = g.x[v[0]], &x1 = g.x[v[1]], &x2 = g.x[v[2]];
-    if (Subdivisions(std::max({Norm(Sub(x1, x0)), Norm(Sub(x2, x1)), Norm(Sub(x0, x2))})) != lt.ns) return true;
+    if (Subdivisions(MaxEdge(g.x[v[0]], g.x[v[1]], g.x[v[2]])) != lt.ns) return true;
     if (Dot(lt.normal, lt.normal) == 0) continue;
-    const Vec3 nn = Cross(Sub(x1, x0), Sub(x2, x0));
-    const double len = Norm(nn);
+    const Vec3 &nn = live_cross_[i].nn;
+    const double len = live_cross_[i].len;
     if (len <= 0) return true;
     const Vec3 d{nn[0] / len - lt.normal[0], nn[1] / len - lt.normal[1], nn[2] / len - lt.normal[2]};
     if (Dot(d, d) > turn * turn) return true;
   }
   return false;
+}
+
+// Each live triangle's (x1 - x0) x (x2 - x0) and its length, at g.
+void SurfaceContact::LiveNormals(const ContactGeometry &g) {
+  live_cross_.resize(live_.size());
+  for (size_t i = 0; i < live_.size(); ++i) {
+    const auto &v = g.tri[live_[i].tri];
+    const Vec3 &x0 = g.x[v[0]], &x1 = g.x[v[1]], &x2 = g.x[v[2]];
+    live_cross_[i].nn = Cross(Sub(x1, x0), Sub(x2, x0));
+    live_cross_[i].len = Norm(live_cross_[i].nn);
+  }
+}
+
+// Each candidate target placed (its image's first vertex a and edges e1, e2, and e1 x e2), at g:
+// once per target and step, not once per probing triangle that lists it.
+void SurfaceContact::PlaceItems(const ContactGeometry &g) {
+  item_geom_.resize(used_items_.size());
+  for (size_t i = 0; i < used_items_.size(); ++i) {
+    const PetscInt item = used_items_[i];
+    const auto &u = g.tri[targets_[item].tri];
+    const Vec3 &sh = targets_[item].shift;
+    ItemGeometry &ig = item_geom_[i];
+    ig.a = Add(g.x[u[0]], sh);
+    ig.e1 = Sub(Add(g.x[u[1]], sh), ig.a);
+    ig.e2 = Sub(Add(g.x[u[2]], sh), ig.a);
+    ig.N = Cross(ig.e1, ig.e2);
+  }
 }
 
 // Whether a plane has moved by more than half the slack, turned, or come or gone since the
@@ -345,6 +408,14 @@ void SurfaceContact::Layout(const ContactGeometry &g) {
   used_targets_.clear();
   for (PetscInt item : live_items_)
     if (!used[targets_[item].tri]) used[targets_[item].tri] = 1, used_targets_.push_back(targets_[item].tri);
+  std::vector<PetscInt> slot(targets_.size(), -1);
+  used_items_.clear();
+  item_slot_.resize(live_items_.size());
+  for (size_t i = 0; i < live_items_.size(); ++i) {
+    const PetscInt item = live_items_[i];
+    if (slot[item] < 0) slot[item] = static_cast<PetscInt>(used_items_.size()), used_items_.push_back(item);
+    item_slot_[i] = slot[item];
+  }
   normal_.resize(g.tri.size());
   layout_x_ = g.x;
   layout_tris_ = g.tri.size();
@@ -402,7 +473,7 @@ void SurfaceContact::LayoutProbes(const ContactGeometry &g, PetscInt t, const st
   const double reach = setup_.law.Reach(), depth = setup_.depth, grow = 1.5 * Slack();
   LiveTriangle lt;
   lt.tri = t;
-  lt.ns = Subdivisions(std::max({Norm(Sub(x1, x0)), Norm(Sub(x2, x1)), Norm(Sub(x0, x2))}));
+  lt.ns = Subdivisions(MaxEdge(x0, x1, x2));
   const Vec3 nn = Cross(Sub(x1, x0), Sub(x2, x0));
   const double len = Norm(nn);
   lt.normal = len > 0 ? Vec3{nn[0] / len, nn[1] / len, nn[2] / len} : Vec3{0, 0, 0};
@@ -476,82 +547,79 @@ void SurfaceContact::FacingTargets(const ContactGeometry &g, const LiveTriangle 
     const PetscInt item = live_items_[i], b = targets_[item].tri;
     r.item = -1;
     if (Dot(normal_[b], n) >= 0) continue;
-    const auto &u = g.tri[b];
-    const Vec3 &sh = targets_[item].shift;
-    r.a = Add(g.x[u[0]], sh);
-    const Vec3 e1 = Sub(Add(g.x[u[1]], sh), r.a), e2 = Sub(Add(g.x[u[2]], sh), r.a);
-    const Vec3 pv = Cross(n, e2);
-    const double det = Dot(e1, pv);
+    const ItemGeometry &ig = item_geom_[item_slot_[i]];
+    r.a = ig.a;
+    const Vec3 pv = Cross(n, ig.e2);
+    const double det = Dot(ig.e1, pv);
     if (std::fabs(det) < 1e-300) continue;  // the ray is parallel to it
     const double inv = 1.0 / det;
-    const Vec3 q = Cross(e1, n), rr = Cross(e1, e2);
+    const Vec3 q = Cross(ig.e1, n);
     for (int a = 0; a < 3; ++a) {
       r.P[a] = pv[a] * inv;
       r.Q[a] = q[a] * inv;
-      r.R[a] = rr[a] * inv;
+      r.R[a] = ig.N[a] * inv;
     }
     r.item = item;
   }
 }
 
-// The nearest of probe lp's candidates hit by the ray from p along the facing direction within
-// [-depth, reach]: its position in rays_ (-1: none), the gap and the hit's barycentric weights.
-PetscInt SurfaceContact::NearestHit(const Vec3 &p, const LiveProbe &lp, double *gap, Vec3 *weights) const {
-  const double reach = setup_.law.Reach(), depth = setup_.depth;
-  double best = PETSC_MAX_REAL;
-  PetscInt hit = -1;
-  for (PetscInt j = lp.begin; j < lp.end; ++j) {
-    const PetscInt k = probe_items_[j];
-    const RayTarget &r = rays_[k];
-    if (r.item < 0) continue;
-    const Vec3 tv = Sub(p, r.a);
-    const double s = Dot(tv, r.R);
-    if (s < -depth || s > reach || s >= best) continue;
-    const double u = Dot(tv, r.P);
-    if (u < 0 || u > 1) continue;
-    const double w = Dot(tv, r.Q);
-    if (w < 0 || u + w > 1) continue;
-    best = s;
-    hit = k;
-    *weights = {1 - u - w, u, w};
-  }
-  *gap = best;
-  return hit;
-}
-
-void SurfaceContact::ProbeTriangle(const ContactGeometry &g, const LiveTriangle &lt, ContactResult *out, bool tangent) {
+// The live triangle's probes at g, its normal's cross product `cross` (LiveNormals). Its
+// subdivisions are those of the layout (LayoutStale checked them this step), so the probes and
+// their areas are those of ProbeSubdivisions.
+void SurfaceContact::ProbeTriangle(const ContactGeometry &g, const LiveTriangle &lt, const LiveCross &cross,
+                                   ContactResult *out, bool tangent) {
   const auto &v = g.tri[lt.tri];
-  const Vec3 &x0 = g.x[v[0]], &x1 = g.x[v[1]], &x2 = g.x[v[2]];
-  const Vec3 nn = Cross(Sub(x1, x0), Sub(x2, x0));
-  const double twice_area = Norm(nn);
+  const Vec3 &nn = cross.nn;
+  const double twice_area = cross.len;
   if (twice_area <= 0) return;
   const Vec3 n{nn[0] / twice_area, nn[1] / twice_area, nn[2] / twice_area};
   FacingTargets(g, lt, n);
-  double area;
-  const PetscInt ns = ProbeSubdivisions(x0, x1, x2, twice_area, &area);
+  const PetscInt ns = lt.ns;
+  const double area = 0.5 * twice_area / static_cast<double>(ns * ns);
   const std::vector<Vec3> &weights = ProbeWeights(ns);
+  const ContactLaw law = setup_.law;  // a local copy: its constants stay in registers
+  const double reach = law.Reach(), depth = setup_.depth;
+  // The triangle's vertices, velocities and curvatures, read once (the probes' sums are those of
+  // Position and Motion, term by term).
+  const bool curved = !g.curvature.empty();
+  Vec3 X[3], V[3];
+  double C[3] = {0, 0, 0};
+  for (int k = 0; k < 3; ++k) {
+    X[k] = g.x[v[k]];
+    V[k] = g.v[v[k]];
+    if (curved) C[k] = g.curvature[v[k]];
+  }
+  double min_gap = out->min_gap, max_traction = out->max_traction;
+  PetscInt probes = 0, active = 0;
   for (PetscInt ip = lt.probe_begin; ip < lt.probe_end; ++ip) {
     const LiveProbe &lp = live_probes_[ip];
     const Vec3 &w = weights[lp.weight];
-    const Vec3 px = Position(g, v, w);
-    ++out->probes;
+    Vec3 px{0, 0, 0};
+    for (int k = 0; k < 3; ++k)
+      for (int a = 0; a < 3; ++a) px[a] += w[k] * X[k][a];
+    ++probes;
     double best;
     Vec3 hw;
-    const PetscInt k = NearestHit(px, lp, &best, &hw);
+    const PetscInt k = NearestHitOf(rays_, probe_items_.data(), lp.begin, lp.end, px, reach, depth, &best, &hw);
     if (k < 0) continue;
-    const ProbePoint pp = Motion(g, v, w, px);
+    ProbePoint pp;
+    pp.x = px;
+    for (int j = 0; j < 3; ++j)
+      for (int a = 0; a < 3; ++a) pp.v[a] += w[j] * V[j][a];
+    if (curved)
+      for (int j = 0; j < 3; ++j) pp.curvature += w[j] * C[j];
     const auto &u = g.tri[targets_[rays_[k].item].tri];
     Vec3 vb{0, 0, 0};
     double curv_b = 0;
     for (int j = 0; j < 3; ++j) {
       for (int a = 0; a < 3; ++a) vb[a] += hw[j] * g.v[u[j]][a];
-      if (!g.curvature.empty()) curv_b += hw[j] * g.curvature[u[j]];
+      if (curved) curv_b += hw[j] * g.curvature[u[j]];
     }
     const double approach = Dot(Sub(pp.v, vb), n);
-    const double traction = setup_.law.Traction(best, approach, std::max(pp.curvature + curv_b, 0.0));
-    out->min_gap = std::min(out->min_gap, best);
-    out->max_traction = std::max(out->max_traction, traction);
-    ++out->active;
+    const double traction = law.Traction(best, approach, std::max(pp.curvature + curv_b, 0.0));
+    min_gap = std::min(min_gap, best);
+    max_traction = std::max(max_traction, traction);
+    ++active;
     // Each body pair is probed from both sides: half each.
     const double f = 0.5 * traction * area;
     for (int j = 0; j < 3; ++j)
@@ -560,13 +628,17 @@ void SurfaceContact::ProbeTriangle(const ContactGeometry &g, const LiveTriangle 
         out->force[u[j]][a] += hw[j] * f * n[a];
       }
     if (tangent) {
-      const double kc = 0.5 * setup_.law.TangentStiffness(best) * area;
+      const double kc = 0.5 * law.TangentStiffness(best) * area;
       for (int j = 0; j < 3; ++j) {
         AddOuter(&out->stiffness[v[j]], w[j] * kc, n);
         AddOuter(&out->stiffness[u[j]], hw[j] * kc, n);
       }
     }
   }
+  out->min_gap = min_gap;
+  out->max_traction = max_traction;
+  out->probes += probes;
+  out->active += active;
 }
 
 void SurfaceContact::ProbePlane(const ContactGeometry &g, PetscInt t, size_t ip, ContactResult *out, bool tangent) {
@@ -575,7 +647,8 @@ void SurfaceContact::ProbePlane(const ContactGeometry &g, PetscInt t, size_t ip,
   const Vec3 nn = Cross(Sub(x1, x0), Sub(x2, x0));
   const double twice_area = Norm(nn);
   if (twice_area <= 0) return;
-  const double reach = setup_.law.Reach();
+  const ContactLaw law = setup_.law;  // a local copy: its constants stay in registers
+  const double reach = law.Reach();
   const Plane &pl = setup_.planes[ip];
   if (Dot(nn, pl.normal) >= 0) return;  // faces away from the plane
   const double lowest = std::min({Dot(pl.normal, x0), Dot(pl.normal, x1), Dot(pl.normal, x2)}) - pl.offset;
@@ -593,7 +666,7 @@ void SurfaceContact::ProbePlane(const ContactGeometry &g, PetscInt t, size_t ip,
     if (s > reach) continue;
     const ProbePoint pp = Motion(g, v, w, px);
     const double approach = -Dot(Sub(pp.v, pl.velocity), pl.normal);
-    const double traction = setup_.law.Traction(s, approach, std::max(pp.curvature, 0.0));
+    const double traction = law.Traction(s, approach, std::max(pp.curvature, 0.0));
     out->min_gap = std::min(out->min_gap, s);
     out->max_traction = std::max(out->max_traction, traction);
     ++out->active;
@@ -602,7 +675,7 @@ void SurfaceContact::ProbePlane(const ContactGeometry &g, PetscInt t, size_t ip,
       for (int a = 0; a < 3; ++a) out->force[v[k]][a] += w[k] * f * pl.normal[a];
     for (int a = 0; a < 3; ++a) out->plane_force[ip][a] -= f * pl.normal[a];
     if (tangent) {
-      const double kc = setup_.law.TangentStiffness(s) * area;
+      const double kc = law.TangentStiffness(s) * area;
       for (int k = 0; k < 3; ++k) AddOuter(&out->stiffness[v[k]], w[k] * kc, pl.normal);
     }
   }
@@ -634,9 +707,11 @@ PetscErrorCode SurfaceContact::Evaluate(const ContactGeometry &g, ContactResult 
       ++layouts_;
     }
     LayoutPlanes(g);
+    LiveNormals(g);
   } else if (PlanesMoved()) {
     LayoutPlanes(g);
   }
+  PlaceItems(g);
   for (PetscInt b : used_targets_) {
     const auto &v = g.tri[b];
     normal_[b] = Cross(Sub(g.x[v[1]], g.x[v[0]]), Sub(g.x[v[2]], g.x[v[0]]));
@@ -647,7 +722,8 @@ PetscErrorCode SurfaceContact::Evaluate(const ContactGeometry &g, ContactResult 
     const PetscInt tl = il < live_.size() ? live_[il].tri : PETSC_MAX_INT;
     const PetscInt tn = in < near_.size() ? near_[in].first : PETSC_MAX_INT;
     if (tl <= tn) {
-      ProbeTriangle(g, live_[il++], out, tangent);
+      ProbeTriangle(g, live_[il], live_cross_[il], out, tangent);
+      ++il;
     } else {
       ProbePlane(g, tn, near_[in].second, out, tangent);
       ++in;

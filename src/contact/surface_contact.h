@@ -100,7 +100,7 @@ class SurfaceContact {
   };
   PetscErrorCode CheckSurface(const ContactGeometry &g) const;
   void BuildGrid(const ContactGeometry &g);
-  bool LayoutStale(const ContactGeometry &g) const;
+  bool LayoutStale(const ContactGeometry &g);
   bool PlanesMoved() const;
   void Layout(const ContactGeometry &g);
   void LayoutProbes(const ContactGeometry &g, PetscInt t, const std::vector<PetscInt> &items);
@@ -130,9 +130,20 @@ class SurfaceContact {
   struct LiveProbe {
     PetscInt weight, begin, end;
   };
+  // A live triangle's (x1 - x0) x (x2 - x0) and its length, this step.
+  struct LiveCross {
+    Vec3 nn;
+    double len;
+  };
+  // A candidate target (targets_ item) at this step: its first vertex a, edges e1, e2, N = e1 x e2.
+  struct ItemGeometry {
+    Vec3 a, e1, e2, N;
+  };
+  void LiveNormals(const ContactGeometry &g);
+  void PlaceItems(const ContactGeometry &g);
   void FacingTargets(const ContactGeometry &g, const LiveTriangle &lt, const Vec3 &n);
-  PetscInt NearestHit(const Vec3 &p, const LiveProbe &lp, double *gap, Vec3 *weights) const;
-  void ProbeTriangle(const ContactGeometry &g, const LiveTriangle &lt, ContactResult *out, bool tangent);
+  void ProbeTriangle(const ContactGeometry &g, const LiveTriangle &lt, const LiveCross &cross, ContactResult *out,
+                     bool tangent);
   void ProbePlane(const ContactGeometry &g, PetscInt t, size_t ip, ContactResult *out, bool tangent);
 
   MPI_Comm comm_ = MPI_COMM_NULL;
@@ -153,6 +164,10 @@ class SurfaceContact {
   std::vector<LiveProbe> live_probes_;
   std::vector<PetscInt> probe_items_;              // per live probe: positions in its triangle's items
   std::vector<PetscInt> used_targets_;             // the target triangles of live_items_, once each
+  std::vector<PetscInt> used_items_;               // the targets_ items of live_items_, once each
+  std::vector<PetscInt> item_slot_;                // per live item: its position in used_items_
+  std::vector<ItemGeometry> item_geom_;            // per used item, this step (PlaceItems)
+  std::vector<LiveCross> live_cross_;              // per live triangle, this step (LiveNormals)
   std::vector<std::pair<PetscInt, size_t>> near_;  // (triangle, plane) pairs within reach + slack, ascending
   std::vector<Plane> layout_planes_;               // the planes at the plane layout
   std::vector<Vec3> layout_x_;                     // vertex positions at the layout
