@@ -516,12 +516,15 @@ void SurfaceContact::LayoutProbes(const ContactGeometry &g, PetscInt t, const st
   live_.push_back(lt);
 }
 
-// The (probing triangle, plane) pairs whose lowest vertex lies within the reach and the slack of
-// the plane: while vertices and planes have moved less than half the slack, no other pair can
-// come within reach.
+// The (probing triangle, plane) pairs whose lowest vertex lies within the reach and 1.5 slack of
+// the plane: while the vertices stay within half the slack of their layout positions and the plane
+// within half the slack of its position now, no other pair can come within reach.
 void SurfaceContact::LayoutPlanes(const ContactGeometry &g) {
   near_.clear();
-  const double limit = setup_.law.Reach() + Slack();
+  // Laid out again when a plane has moved (PlanesMoved), the vertices may still move by a whole
+  // slack from where they are now (half of it either way from their layout positions) and the
+  // plane by half of it: 1.5 slack.
+  const double limit = setup_.law.Reach() + 1.5 * Slack();
   for (size_t t = 0; t < g.tri.size(); ++t) {
     if (!g.probe[t]) continue;
     const auto &v = g.tri[t];

@@ -118,6 +118,35 @@ TEST(ContactLayout, CachedCandidatesGiveTheForcesOfAFreshEvaluation) {
   EXPECT_GE(cached.Layouts(), 2);
 }
 
+// A plane that moves by more than half the slack is laid out again while the vertices keep their
+// layout; they may then still move by half the slack either way from their layout positions, a
+// whole slack since the plane's new layout, and the plane by half the slack more: here the big
+// sphere's lowest vertex is 0.125 above the plane (beyond reach + slack = 0.12), rises by 0.0095
+// while the plane rises by 0.0105 (a new plane layout at 0.124), then falls back to 0.0095 below
+// its start while the plane rises by 0.0095 more: 0.0955 from it, within reach.
+TEST(ContactLayout, APlaneLaidOutAgainStillFindsEveryTriangle) {
+  ContactSetup setup = SpheresSetup();
+  ContactGeometry g = TwoSpheres();
+  double zmin = 0;
+  for (size_t i = 0; i < g.x.size() / 2; ++i) zmin = std::min(zmin, g.x[i][2]);
+  setup.planes[0].offset = zmin - 0.125;
+  setup.planes[0].velocity = {0, 0, 0};
+  SurfaceContact cached;
+  ASSERT_EQ(cached.Setup(PETSC_COMM_SELF, setup), 0);
+  ContactResult r;
+  ExpectSameAsFresh(cached, g, setup, &r);
+  const std::vector<Vec3> x0 = g.x;
+  for (auto [dz, dplane] : {std::pair{0.0095, 0.0105}, std::pair{-0.0095, 0.0095}}) {
+    for (size_t i = 0; i < g.x.size(); ++i) g.x[i][2] = x0[i][2] + dz;
+    setup.planes[0].offset += dplane;
+    cached.SetPlane(0, setup.planes[0]);
+    ExpectSameAsFresh(cached, g, setup, &r);
+  }
+  EXPECT_EQ(cached.Layouts(), 1);
+  EXPECT_LT(r.min_gap, 0.1);  // the big sphere within reach of the plane
+  EXPECT_GT(std::fabs(r.plane_force[0][2]), 0.0);
+}
+
 // A diverging surface (one vertex flung far away, or NaN) is refused with an error at the next
 // layout instead of subdividing its stretched triangles without bound (an unstable run once filled
 // 24 GB with probe weights).
