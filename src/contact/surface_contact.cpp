@@ -316,7 +316,10 @@ bool SurfaceContact::LayoutStale(const ContactGeometry &g) {
   for (size_t i = 0; i < live_.size(); ++i) {
     const LiveTriangle &lt = live_[i];
     const auto &v = g.tri[lt.tri];
-    if (Subdivisions(MaxEdge(g.x[v[0]], g.x[v[1]], g.x[v[2]])) != lt.ns) return true;
+    const Vec3 &x0 = g.x[v[0]], &x1 = g.x[v[1]], &x2 = g.x[v[2]];
+    const Vec3 a = Sub(x1, x0), b = Sub(x2, x1), c = Sub(x0, x2);
+    const double e2 = std::max({Dot(a, a), Dot(b, b), Dot(c, c)});
+    if (!(e2 > lt.same_lo2 && e2 < lt.same_hi2) && Subdivisions(std::sqrt(e2)) != lt.ns) return true;
     if (Dot(lt.normal, lt.normal) == 0) continue;
     const Vec3 &nn = live_cross_[i].nn;
     const double len = live_cross_[i].len;
@@ -474,6 +477,11 @@ void SurfaceContact::LayoutProbes(const ContactGeometry &g, PetscInt t, const st
   LiveTriangle lt;
   lt.tri = t;
   lt.ns = Subdivisions(MaxEdge(x0, x1, x2));
+  // Subdivisions(e) = ns for (ns - 1 + 1e-9) spacing < e <= (ns + 1e-9) spacing (ns = 1: from 0).
+  const double sp = setup_.probe_spacing;
+  const double lo = lt.ns > 1 ? (lt.ns - 1 + 1e-9) * sp * (1 + 1e-12) : 0.0, hi = (lt.ns + 1e-9) * sp * (1 - 1e-12);
+  lt.same_lo2 = lo * lo;
+  lt.same_hi2 = hi * hi;
   const Vec3 nn = Cross(Sub(x1, x0), Sub(x2, x0));
   const double len = Norm(nn);
   lt.normal = len > 0 ? Vec3{nn[0] / len, nn[1] / len, nn[2] / len} : Vec3{0, 0, 0};

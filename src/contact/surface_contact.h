@@ -123,6 +123,9 @@ class SurfaceContact {
   struct LiveTriangle {
     PetscInt tri, ns;
     Vec3 normal;  // unit, at the layout (0: degenerate then; its probes list all within reach)
+    // Squared longest edges strictly between which Subdivisions surely still gives ns (a margin
+    // of 1e-12 relative on the thresholds: LayoutStale's check without a square root).
+    double same_lo2, same_hi2;
     PetscInt item_begin, item_end;
     PetscInt probe_begin, probe_end;
   };
