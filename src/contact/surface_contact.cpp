@@ -24,6 +24,40 @@ double Norm(const Vec3 &a) {
   return std::sqrt(Dot(a, a));
 }
 
+// The longest edge of triangle (x0, x1, x2): one square root (the same value as the largest of the
+// three norms, sqrt being monotone and correctly rounded).
+double MaxEdge(const Vec3 &x0, const Vec3 &x1, const Vec3 &x2) {
+  const Vec3 a = Sub(x1, x0), b = Sub(x2, x1), c = Sub(x0, x2);
+  return std::sqrt(std::max({Dot(a, a), Dot(b, b), Dot(c, c)}));
+}
+
+// The nearest of a probe's candidates (positions items[begin..end) in rays) hit by the ray from p
+// along the facing direction within [-depth, reach]: its position in rays (-1: none), the gap and
+// the hit's barycentric weights. A free function, so that the compiler may inline it.
+template <class Rays>
+PetscInt NearestHitOf(const Rays &rays, const PetscInt *items, PetscInt begin, PetscInt end, const Vec3 &p,
+                      double reach, double depth, double *gap, Vec3 *weights) {
+  double best = PETSC_MAX_REAL;
+  PetscInt hit = -1;
+  for (PetscInt j = begin; j < end; ++j) {
+    const PetscInt k = items[j];
+    const auto &r = rays[k];
+    if (r.item < 0) continue;
+    const Vec3 tv = Sub(p, r.a);
+    const double s = Dot(tv, r.R);
+    if (s < -depth || s > reach || s >= best) continue;
+    const double u = Dot(tv, r.P);
+    if (u < 0 || u > 1) continue;
+    const double w = Dot(tv, r.Q);
+    if (w < 0 || u + w > 1) continue;
+    best = s;
+    hit = k;
+    *weights = {1 - u - w, u, w};
+  }
+  *gap = best;
+  return hit;
+}
+
 void AddOuter(std::array<double, 6> *k, double s, const Vec3 &n) {
   (*k)[0] += s * n[0] * n[0];
   (*k)[1] += s * n[1] * n[1];
@@ -33,12 +67,12 @@ void AddOuter(std::array<double, 6> *k, double s, const Vec3 &n) {
   (*k)[5] += s * n[2] * n[0];
 }
 
-// Barycentric weights of the centroids of the n x n sub-triangles of a triangle.
+// Barycentric weights of the centroids of the n x n sub-triangles of a triangle, n <=
+// SurfaceContact::kMaxSubdivisions (the callers check it: the cache holds at most ~1.1e5 weights).
 const std::vector<Vec3> &ProbeWeights(PetscInt n) {
-  static std::map<PetscInt, std::vector<Vec3>> cache;
-  auto it = cache.find(n);
-  if (it != cache.end()) return it->second;
-  std::vector<Vec3> w;
+  static std::vector<std::vector<Vec3>> cache(SurfaceContact::kMaxSubdivisions + 1);
+  std::vector<Vec3> &w = cache[std::clamp<PetscInt>(n, 0, SurfaceContact::kMaxSubdivisions)];
+  if (!w.empty() || n <= 0) return w;
   for (PetscInt i = 0; i < n; ++i)
     for (PetscInt j = 0; i + j < n; ++j) {
       const double a = (i + 1.0 / 3) / n, b = (j + 1.0 / 3) / n;
@@ -48,7 +82,7 @@ const std::vector<Vec3> &ProbeWeights(PetscInt n) {
         w.push_back({1 - c - d, c, d});
       }
     }
-  return cache.emplace(n, std::move(w)).first->second;
+  return w;
 }
 
 // A probe at barycentric weights w of triangle v: position (Position), velocity and mean
@@ -130,12 +164,38 @@ PetscErrorCode SurfaceContact::Setup(MPI_Comm comm, const ContactSetup &setup) {
 }
 
 PetscInt SurfaceContact::Subdivisions(double edge) const {
-  return std::max<PetscInt>(1, static_cast<PetscInt>(std::ceil(edge / setup_.probe_spacing - 1e-9)));
+  const double n = std::ceil(edge / setup_.probe_spacing - 1e-9);
+  if (!(n <= kMaxSubdivisions)) return kMaxSubdivisions + 1;  // also an edge of inf or NaN
+  return std::max<PetscInt>(1, static_cast<PetscInt>(n));
+}
+
+// Every probing and target triangle finite and at most kMaxSubdivisions probes per edge (checked
+// at each layout: until the next one no edge grows by more than the slack).
+PetscErrorCode SurfaceContact::CheckSurface(const ContactGeometry &g) const {
+  PetscFunctionBeginUser;
+  for (size_t t = 0; t < g.tri.size(); ++t) {
+    if (!g.probe[t] && !g.target[t]) continue;
+    const auto &v = g.tri[t];
+    const Vec3 &x0 = g.x[v[0]], &x1 = g.x[v[1]], &x2 = g.x[v[2]];
+    for (PetscInt k : v)
+      PetscCheck(std::isfinite(g.x[k][0]) && std::isfinite(g.x[k][1]) && std::isfinite(g.x[k][2]), PETSC_COMM_SELF,
+                 PETSC_ERR_FP,
+                 "contact: vertex %" PetscInt_FMT " of triangle %zu (body %" PetscInt_FMT
+                 ") is at (%g, %g, %g): the solid has diverged (reduce the time step)",
+                 k, t, g.body[t], g.x[k][0], g.x[k][1], g.x[k][2]);
+    const double edge = std::max({Norm(Sub(x1, x0)), Norm(Sub(x2, x1)), Norm(Sub(x0, x2))});
+    PetscCheck(Subdivisions(edge) <= kMaxSubdivisions, PETSC_COMM_SELF, PETSC_ERR_NOT_CONVERGED,
+               "contact: triangle %zu (body %" PetscInt_FMT ") has an edge %g long, more than %" PetscInt_FMT
+               " probe spacings of %g: the surface has diverged (reduce the time step) or the contact probe "
+               "spacing (-contact_probe_spacing) is far below the mesh size",
+               t, g.body[t], edge, kMaxSubdivisions, setup_.probe_spacing);
+  }
+  PetscFunctionReturn(0);
 }
 
 PetscInt SurfaceContact::ProbeSubdivisions(const Vec3 &x0, const Vec3 &x1, const Vec3 &x2, double twice_area,
                                            double *area) const {
-  const PetscInt ns = Subdivisions(std::max({Norm(Sub(x1, x0)), Norm(Sub(x2, x1)), Norm(Sub(x0, x2))}));
+  const PetscInt ns = Subdivisions(MaxEdge(x0, x1, x2));
   *area = 0.5 * twice_area / static_cast<double>(ns * ns);
   return ns;
 }
@@ -243,26 +303,58 @@ void SurfaceContact::Candidates(const Vec3 &lo, const Vec3 &hi, std::vector<Pets
 // The candidates hold while no vertex has moved more than half the slack since they were found
 // (two surfaces then have closed by at most the slack) and every live triangle still has the
 // probes it had (its subdivisions follow its edge lengths).
-bool SurfaceContact::LayoutStale(const ContactGeometry &g) const {
+// Computes the live triangles' current normals (LiveNormals) on the way.
+bool SurfaceContact::LayoutStale(const ContactGeometry &g) {
   if (layout_x_.size() != g.x.size() || layout_tris_ != g.tri.size()) return true;
   const double limit = 0.25 * Slack() * Slack();
   for (size_t i = 0; i < g.x.size(); ++i) {
     const Vec3 d = Sub(g.x[i], layout_x_[i]);
-    if (Dot(d, d) > limit) return true;
+    if (!(Dot(d, d) <= limit)) return true;  // a NaN position too (CheckSurface refuses it)
   }
+  LiveNormals(g);
   const double turn = 0.5 * Slack() / RayLength();
-  for (const LiveTriangle &lt : live_) {
+  for (size_t i = 0; i < live_.size(); ++i) {
+    const LiveTriangle &lt = live_[i];
     const auto &v = g.tri[lt.tri];
     const Vec3 &x0 = g.x[v[0]], &x1 = g.x[v[1]], &x2 = g.x[v[2]];
-    if (Subdivisions(std::max({Norm(Sub(x1, x0)), Norm(Sub(x2, x1)), Norm(Sub(x0, x2))})) != lt.ns) return true;
+    const Vec3 a = Sub(x1, x0), b = Sub(x2, x1), c = Sub(x0, x2);
+    const double e2 = std::max({Dot(a, a), Dot(b, b), Dot(c, c)});
+    if (!(e2 > lt.same_lo2 && e2 < lt.same_hi2) && Subdivisions(std::sqrt(e2)) != lt.ns) return true;
     if (Dot(lt.normal, lt.normal) == 0) continue;
-    const Vec3 nn = Cross(Sub(x1, x0), Sub(x2, x0));
-    const double len = Norm(nn);
+    const Vec3 &nn = live_cross_[i].nn;
+    const double len = live_cross_[i].len;
     if (len <= 0) return true;
     const Vec3 d{nn[0] / len - lt.normal[0], nn[1] / len - lt.normal[1], nn[2] / len - lt.normal[2]};
     if (Dot(d, d) > turn * turn) return true;
   }
   return false;
+}
+
+// Each live triangle's (x1 - x0) x (x2 - x0) and its length, at g.
+void SurfaceContact::LiveNormals(const ContactGeometry &g) {
+  live_cross_.resize(live_.size());
+  for (size_t i = 0; i < live_.size(); ++i) {
+    const auto &v = g.tri[live_[i].tri];
+    const Vec3 &x0 = g.x[v[0]], &x1 = g.x[v[1]], &x2 = g.x[v[2]];
+    live_cross_[i].nn = Cross(Sub(x1, x0), Sub(x2, x0));
+    live_cross_[i].len = Norm(live_cross_[i].nn);
+  }
+}
+
+// Each candidate target placed (its image's first vertex a and edges e1, e2, and e1 x e2), at g:
+// once per target and step, not once per probing triangle that lists it.
+void SurfaceContact::PlaceItems(const ContactGeometry &g) {
+  item_geom_.resize(used_items_.size());
+  for (size_t i = 0; i < used_items_.size(); ++i) {
+    const PetscInt item = used_items_[i];
+    const auto &u = g.tri[targets_[item].tri];
+    const Vec3 &sh = targets_[item].shift;
+    ItemGeometry &ig = item_geom_[i];
+    ig.a = Add(g.x[u[0]], sh);
+    ig.e1 = Sub(Add(g.x[u[1]], sh), ig.a);
+    ig.e2 = Sub(Add(g.x[u[2]], sh), ig.a);
+    ig.N = Cross(ig.e1, ig.e2);
+  }
 }
 
 // Whether a plane has moved by more than half the slack, turned, or come or gone since the
@@ -319,6 +411,14 @@ void SurfaceContact::Layout(const ContactGeometry &g) {
   used_targets_.clear();
   for (PetscInt item : live_items_)
     if (!used[targets_[item].tri]) used[targets_[item].tri] = 1, used_targets_.push_back(targets_[item].tri);
+  std::vector<PetscInt> slot(targets_.size(), -1);
+  used_items_.clear();
+  item_slot_.resize(live_items_.size());
+  for (size_t i = 0; i < live_items_.size(); ++i) {
+    const PetscInt item = live_items_[i];
+    if (slot[item] < 0) slot[item] = static_cast<PetscInt>(used_items_.size()), used_items_.push_back(item);
+    item_slot_[i] = slot[item];
+  }
   normal_.resize(g.tri.size());
   layout_x_ = g.x;
   layout_tris_ = g.tri.size();
@@ -376,7 +476,12 @@ void SurfaceContact::LayoutProbes(const ContactGeometry &g, PetscInt t, const st
   const double reach = setup_.law.Reach(), depth = setup_.depth, grow = 1.5 * Slack();
   LiveTriangle lt;
   lt.tri = t;
-  lt.ns = Subdivisions(std::max({Norm(Sub(x1, x0)), Norm(Sub(x2, x1)), Norm(Sub(x0, x2))}));
+  lt.ns = Subdivisions(MaxEdge(x0, x1, x2));
+  // Subdivisions(e) = ns for (ns - 1 + 1e-9) spacing < e <= (ns + 1e-9) spacing (ns = 1: from 0).
+  const double sp = setup_.probe_spacing;
+  const double lo = lt.ns > 1 ? (lt.ns - 1 + 1e-9) * sp * (1 + 1e-12) : 0.0, hi = (lt.ns + 1e-9) * sp * (1 - 1e-12);
+  lt.same_lo2 = lo * lo;
+  lt.same_hi2 = hi * hi;
   const Vec3 nn = Cross(Sub(x1, x0), Sub(x2, x0));
   const double len = Norm(nn);
   lt.normal = len > 0 ? Vec3{nn[0] / len, nn[1] / len, nn[2] / len} : Vec3{0, 0, 0};
@@ -419,12 +524,15 @@ void SurfaceContact::LayoutProbes(const ContactGeometry &g, PetscInt t, const st
   live_.push_back(lt);
 }
 
-// The (probing triangle, plane) pairs whose lowest vertex lies within the reach and the slack of
-// the plane: while vertices and planes have moved less than half the slack, no other pair can
-// come within reach.
+// The (probing triangle, plane) pairs whose lowest vertex lies within the reach and 1.5 slack of
+// the plane: while the vertices stay within half the slack of their layout positions and the plane
+// within half the slack of its position now, no other pair can come within reach.
 void SurfaceContact::LayoutPlanes(const ContactGeometry &g) {
   near_.clear();
-  const double limit = setup_.law.Reach() + Slack();
+  // Laid out again when a plane has moved (PlanesMoved), the vertices may still move by a whole
+  // slack from where they are now (half of it either way from their layout positions) and the
+  // plane by half of it: 1.5 slack.
+  const double limit = setup_.law.Reach() + 1.5 * Slack();
   for (size_t t = 0; t < g.tri.size(); ++t) {
     if (!g.probe[t]) continue;
     const auto &v = g.tri[t];
@@ -450,82 +558,79 @@ void SurfaceContact::FacingTargets(const ContactGeometry &g, const LiveTriangle 
     const PetscInt item = live_items_[i], b = targets_[item].tri;
     r.item = -1;
     if (Dot(normal_[b], n) >= 0) continue;
-    const auto &u = g.tri[b];
-    const Vec3 &sh = targets_[item].shift;
-    r.a = Add(g.x[u[0]], sh);
-    const Vec3 e1 = Sub(Add(g.x[u[1]], sh), r.a), e2 = Sub(Add(g.x[u[2]], sh), r.a);
-    const Vec3 pv = Cross(n, e2);
-    const double det = Dot(e1, pv);
+    const ItemGeometry &ig = item_geom_[item_slot_[i]];
+    r.a = ig.a;
+    const Vec3 pv = Cross(n, ig.e2);
+    const double det = Dot(ig.e1, pv);
     if (std::fabs(det) < 1e-300) continue;  // the ray is parallel to it
     const double inv = 1.0 / det;
-    const Vec3 q = Cross(e1, n), rr = Cross(e1, e2);
+    const Vec3 q = Cross(ig.e1, n);
     for (int a = 0; a < 3; ++a) {
       r.P[a] = pv[a] * inv;
       r.Q[a] = q[a] * inv;
-      r.R[a] = rr[a] * inv;
+      r.R[a] = ig.N[a] * inv;
     }
     r.item = item;
   }
 }
 
-// The nearest of probe lp's candidates hit by the ray from p along the facing direction within
-// [-depth, reach]: its position in rays_ (-1: none), the gap and the hit's barycentric weights.
-PetscInt SurfaceContact::NearestHit(const Vec3 &p, const LiveProbe &lp, double *gap, Vec3 *weights) const {
-  const double reach = setup_.law.Reach(), depth = setup_.depth;
-  double best = PETSC_MAX_REAL;
-  PetscInt hit = -1;
-  for (PetscInt j = lp.begin; j < lp.end; ++j) {
-    const PetscInt k = probe_items_[j];
-    const RayTarget &r = rays_[k];
-    if (r.item < 0) continue;
-    const Vec3 tv = Sub(p, r.a);
-    const double s = Dot(tv, r.R);
-    if (s < -depth || s > reach || s >= best) continue;
-    const double u = Dot(tv, r.P);
-    if (u < 0 || u > 1) continue;
-    const double w = Dot(tv, r.Q);
-    if (w < 0 || u + w > 1) continue;
-    best = s;
-    hit = k;
-    *weights = {1 - u - w, u, w};
-  }
-  *gap = best;
-  return hit;
-}
-
-void SurfaceContact::ProbeTriangle(const ContactGeometry &g, const LiveTriangle &lt, ContactResult *out, bool tangent) {
+// The live triangle's probes at g, its normal's cross product `cross` (LiveNormals). Its
+// subdivisions are those of the layout (LayoutStale checked them this step), so the probes and
+// their areas are those of ProbeSubdivisions.
+void SurfaceContact::ProbeTriangle(const ContactGeometry &g, const LiveTriangle &lt, const LiveCross &cross,
+                                   ContactResult *out, bool tangent) {
   const auto &v = g.tri[lt.tri];
-  const Vec3 &x0 = g.x[v[0]], &x1 = g.x[v[1]], &x2 = g.x[v[2]];
-  const Vec3 nn = Cross(Sub(x1, x0), Sub(x2, x0));
-  const double twice_area = Norm(nn);
+  const Vec3 &nn = cross.nn;
+  const double twice_area = cross.len;
   if (twice_area <= 0) return;
   const Vec3 n{nn[0] / twice_area, nn[1] / twice_area, nn[2] / twice_area};
   FacingTargets(g, lt, n);
-  double area;
-  const PetscInt ns = ProbeSubdivisions(x0, x1, x2, twice_area, &area);
+  const PetscInt ns = lt.ns;
+  const double area = 0.5 * twice_area / static_cast<double>(ns * ns);
   const std::vector<Vec3> &weights = ProbeWeights(ns);
+  const ContactLaw law = setup_.law;  // a local copy: its constants stay in registers
+  const double reach = law.Reach(), depth = setup_.depth;
+  // The triangle's vertices, velocities and curvatures, read once (the probes' sums are those of
+  // Position and Motion, term by term).
+  const bool curved = !g.curvature.empty();
+  Vec3 X[3], V[3];
+  double C[3] = {0, 0, 0};
+  for (int k = 0; k < 3; ++k) {
+    X[k] = g.x[v[k]];
+    V[k] = g.v[v[k]];
+    if (curved) C[k] = g.curvature[v[k]];
+  }
+  double min_gap = out->min_gap, max_traction = out->max_traction;
+  PetscInt probes = 0, active = 0;
   for (PetscInt ip = lt.probe_begin; ip < lt.probe_end; ++ip) {
     const LiveProbe &lp = live_probes_[ip];
     const Vec3 &w = weights[lp.weight];
-    const Vec3 px = Position(g, v, w);
-    ++out->probes;
+    Vec3 px{0, 0, 0};
+    for (int k = 0; k < 3; ++k)
+      for (int a = 0; a < 3; ++a) px[a] += w[k] * X[k][a];
+    ++probes;
     double best;
     Vec3 hw;
-    const PetscInt k = NearestHit(px, lp, &best, &hw);
+    const PetscInt k = NearestHitOf(rays_, probe_items_.data(), lp.begin, lp.end, px, reach, depth, &best, &hw);
     if (k < 0) continue;
-    const ProbePoint pp = Motion(g, v, w, px);
+    ProbePoint pp;
+    pp.x = px;
+    for (int j = 0; j < 3; ++j)
+      for (int a = 0; a < 3; ++a) pp.v[a] += w[j] * V[j][a];
+    if (curved)
+      for (int j = 0; j < 3; ++j) pp.curvature += w[j] * C[j];
     const auto &u = g.tri[targets_[rays_[k].item].tri];
     Vec3 vb{0, 0, 0};
     double curv_b = 0;
     for (int j = 0; j < 3; ++j) {
       for (int a = 0; a < 3; ++a) vb[a] += hw[j] * g.v[u[j]][a];
-      if (!g.curvature.empty()) curv_b += hw[j] * g.curvature[u[j]];
+      if (curved) curv_b += hw[j] * g.curvature[u[j]];
     }
     const double approach = Dot(Sub(pp.v, vb), n);
-    const double traction = setup_.law.Traction(best, approach, std::max(pp.curvature + curv_b, 0.0));
-    out->min_gap = std::min(out->min_gap, best);
-    out->max_traction = std::max(out->max_traction, traction);
-    ++out->active;
+    const double traction = law.Traction(best, approach, std::max(pp.curvature + curv_b, 0.0));
+    min_gap = std::min(min_gap, best);
+    max_traction = std::max(max_traction, traction);
+    ++active;
     // Each body pair is probed from both sides: half each.
     const double f = 0.5 * traction * area;
     for (int j = 0; j < 3; ++j)
@@ -534,13 +639,17 @@ void SurfaceContact::ProbeTriangle(const ContactGeometry &g, const LiveTriangle 
         out->force[u[j]][a] += hw[j] * f * n[a];
       }
     if (tangent) {
-      const double kc = 0.5 * setup_.law.TangentStiffness(best) * area;
+      const double kc = 0.5 * law.TangentStiffness(best) * area;
       for (int j = 0; j < 3; ++j) {
         AddOuter(&out->stiffness[v[j]], w[j] * kc, n);
         AddOuter(&out->stiffness[u[j]], hw[j] * kc, n);
       }
     }
   }
+  out->min_gap = min_gap;
+  out->max_traction = max_traction;
+  out->probes += probes;
+  out->active += active;
 }
 
 void SurfaceContact::ProbePlane(const ContactGeometry &g, PetscInt t, size_t ip, ContactResult *out, bool tangent) {
@@ -549,13 +658,18 @@ void SurfaceContact::ProbePlane(const ContactGeometry &g, PetscInt t, size_t ip,
   const Vec3 nn = Cross(Sub(x1, x0), Sub(x2, x0));
   const double twice_area = Norm(nn);
   if (twice_area <= 0) return;
-  const double reach = setup_.law.Reach();
+  const ContactLaw law = setup_.law;  // a local copy: its constants stay in registers
+  const double reach = law.Reach();
   const Plane &pl = setup_.planes[ip];
   if (Dot(nn, pl.normal) >= 0) return;  // faces away from the plane
   const double lowest = std::min({Dot(pl.normal, x0), Dot(pl.normal, x1), Dot(pl.normal, x2)}) - pl.offset;
   if (lowest > reach) return;
   double area;
   const PetscInt ns = ProbeSubdivisions(x0, x1, x2, twice_area, &area);
+  if (ns > kMaxSubdivisions) {
+    too_fine_ = t;
+    return;
+  }
   for (const Vec3 &w : ProbeWeights(ns)) {
     const Vec3 px = Position(g, v, w);
     ++out->probes;
@@ -563,7 +677,7 @@ void SurfaceContact::ProbePlane(const ContactGeometry &g, PetscInt t, size_t ip,
     if (s > reach) continue;
     const ProbePoint pp = Motion(g, v, w, px);
     const double approach = -Dot(Sub(pp.v, pl.velocity), pl.normal);
-    const double traction = setup_.law.Traction(s, approach, std::max(pp.curvature, 0.0));
+    const double traction = law.Traction(s, approach, std::max(pp.curvature, 0.0));
     out->min_gap = std::min(out->min_gap, s);
     out->max_traction = std::max(out->max_traction, traction);
     ++out->active;
@@ -572,7 +686,7 @@ void SurfaceContact::ProbePlane(const ContactGeometry &g, PetscInt t, size_t ip,
       for (int a = 0; a < 3; ++a) out->force[v[k]][a] += w[k] * f * pl.normal[a];
     for (int a = 0; a < 3; ++a) out->plane_force[ip][a] -= f * pl.normal[a];
     if (tangent) {
-      const double kc = setup_.law.TangentStiffness(s) * area;
+      const double kc = law.TangentStiffness(s) * area;
       for (int k = 0; k < 3; ++k) AddOuter(&out->stiffness[v[k]], w[k] * kc, pl.normal);
     }
   }
@@ -593,7 +707,9 @@ PetscErrorCode SurfaceContact::Evaluate(const ContactGeometry &g, ContactResult 
   out->min_gap = PETSC_MAX_REAL;
   out->max_traction = 0;
   out->active = out->probes = 0;
+  too_fine_ = -1;
   if (LayoutStale(g)) {
+    PetscCall(CheckSurface(g));
     if (setup_.body_contact) {
       Layout(g);
     } else {
@@ -602,9 +718,11 @@ PetscErrorCode SurfaceContact::Evaluate(const ContactGeometry &g, ContactResult 
       ++layouts_;
     }
     LayoutPlanes(g);
+    LiveNormals(g);
   } else if (PlanesMoved()) {
     LayoutPlanes(g);
   }
+  PlaceItems(g);
   for (PetscInt b : used_targets_) {
     const auto &v = g.tri[b];
     normal_[b] = Cross(Sub(g.x[v[1]], g.x[v[0]]), Sub(g.x[v[2]], g.x[v[0]]));
@@ -615,12 +733,14 @@ PetscErrorCode SurfaceContact::Evaluate(const ContactGeometry &g, ContactResult 
     const PetscInt tl = il < live_.size() ? live_[il].tri : PETSC_MAX_INT;
     const PetscInt tn = in < near_.size() ? near_[in].first : PETSC_MAX_INT;
     if (tl <= tn) {
-      ProbeTriangle(g, live_[il++], out, tangent);
+      ProbeTriangle(g, live_[il], live_cross_[il], out, tangent);
+      ++il;
     } else {
       ProbePlane(g, tn, near_[in].second, out, tangent);
       ++in;
     }
   }
+  if (too_fine_ >= 0) PetscCall(CheckSurface(g));  // a triangle near a plane grew too long: say which
   PetscFunctionReturn(0);
 }
 

@@ -79,7 +79,11 @@ class SurfaceContact {
   // Moves plane i (a plate under prescribed motion or load).
   void SetPlane(size_t i, const Plane &p) { setup_.planes[i] = p; }
   void SetLaw(const ContactLaw &law) { setup_.law = law; }
-  // Probes per triangle edge (n) for a triangle whose longest edge is `edge`.
+  // The most probes per triangle edge: more means a diverged surface (a triangle stretched far
+  // beyond its mesh size) or a probe spacing far below the mesh's; Evaluate refuses it.
+  static constexpr PetscInt kMaxSubdivisions = 64;
+  // Probes per triangle edge (n) for a triangle whose longest edge is `edge` (kMaxSubdivisions + 1
+  // for anything beyond, an infinite or NaN edge too).
   PetscInt Subdivisions(double edge) const;
   // The same for triangle (x0, x1, x2) of twice the given area, and the area each probe stands for.
   PetscInt ProbeSubdivisions(const Vec3 &x0, const Vec3 &x1, const Vec3 &x2, double twice_area, double *area) const;
@@ -94,8 +98,9 @@ class SurfaceContact {
     PetscInt tri;
     Vec3 shift;
   };
+  PetscErrorCode CheckSurface(const ContactGeometry &g) const;
   void BuildGrid(const ContactGeometry &g);
-  bool LayoutStale(const ContactGeometry &g) const;
+  bool LayoutStale(const ContactGeometry &g);
   bool PlanesMoved() const;
   void Layout(const ContactGeometry &g);
   void LayoutProbes(const ContactGeometry &g, PetscInt t, const std::vector<PetscInt> &items);
@@ -118,6 +123,9 @@ class SurfaceContact {
   struct LiveTriangle {
     PetscInt tri, ns;
     Vec3 normal;  // unit, at the layout (0: degenerate then; its probes list all within reach)
+    // Squared longest edges strictly between which Subdivisions surely still gives ns (a margin
+    // of 1e-12 relative on the thresholds: LayoutStale's check without a square root).
+    double same_lo2, same_hi2;
     PetscInt item_begin, item_end;
     PetscInt probe_begin, probe_end;
   };
@@ -125,9 +133,20 @@ class SurfaceContact {
   struct LiveProbe {
     PetscInt weight, begin, end;
   };
+  // A live triangle's (x1 - x0) x (x2 - x0) and its length, this step.
+  struct LiveCross {
+    Vec3 nn;
+    double len;
+  };
+  // A candidate target (targets_ item) at this step: its first vertex a, edges e1, e2, N = e1 x e2.
+  struct ItemGeometry {
+    Vec3 a, e1, e2, N;
+  };
+  void LiveNormals(const ContactGeometry &g);
+  void PlaceItems(const ContactGeometry &g);
   void FacingTargets(const ContactGeometry &g, const LiveTriangle &lt, const Vec3 &n);
-  PetscInt NearestHit(const Vec3 &p, const LiveProbe &lp, double *gap, Vec3 *weights) const;
-  void ProbeTriangle(const ContactGeometry &g, const LiveTriangle &lt, ContactResult *out, bool tangent);
+  void ProbeTriangle(const ContactGeometry &g, const LiveTriangle &lt, const LiveCross &cross, ContactResult *out,
+                     bool tangent);
   void ProbePlane(const ContactGeometry &g, PetscInt t, size_t ip, ContactResult *out, bool tangent);
 
   MPI_Comm comm_ = MPI_COMM_NULL;
@@ -148,11 +167,16 @@ class SurfaceContact {
   std::vector<LiveProbe> live_probes_;
   std::vector<PetscInt> probe_items_;              // per live probe: positions in its triangle's items
   std::vector<PetscInt> used_targets_;             // the target triangles of live_items_, once each
+  std::vector<PetscInt> used_items_;               // the targets_ items of live_items_, once each
+  std::vector<PetscInt> item_slot_;                // per live item: its position in used_items_
+  std::vector<ItemGeometry> item_geom_;            // per used item, this step (PlaceItems)
+  std::vector<LiveCross> live_cross_;              // per live triangle, this step (LiveNormals)
   std::vector<std::pair<PetscInt, size_t>> near_;  // (triangle, plane) pairs within reach + slack, ascending
   std::vector<Plane> layout_planes_;               // the planes at the plane layout
   std::vector<Vec3> layout_x_;                     // vertex positions at the layout
   size_t layout_tris_ = 0;
   PetscInt layouts_ = 0;
+  PetscInt too_fine_ = -1;  // a triangle near a plane with more than kMaxSubdivisions (Evaluate)
 };
 
 }  // namespace lbfe::contact
