@@ -61,6 +61,13 @@ SCENE_SC, SCENE_SIGMA = 0.025, 0.005  # its -contact_sc, -contact_sigma defaults
 # staggered n = 0.85 column (s/d = 5.2, long soft spans, slow lowest mode) did not come to rest within
 # 20000 steps; the driver gives the points from this porosity up a larger budget.
 DRY_MAX_STEPS_HIGH, HIGH_POROSITY = 60000, 0.8
+# The largest analytical strain (lbfe.stack_modulus, secant, under sigma_p + sigma0) a point may reach at
+# the study's stress: a point whose stack would strain more gets its preload and increment scaled down
+# together (point_stress). The simulated stacks are 1.3-1.8 times stiffer than the analytical model at
+# d = 9 lu, so 0.06 keeps their strain inside compression's small-strain limit 0.05; it leaves every
+# point up to n = 0.77 at the study's stress (analytical strains 0.010-0.053) and scales the two n = 0.85
+# stacks (0.061 inline, 0.185 staggered: the staggered one strained 0.102 in the scene and was refused).
+STRAIN_TARGET = 0.06
 CSV_NAME, TABLE_NAME = "microstructure.csv", "microstructure.md"
 # user_options keys that are not the study's own (job scripts add them).
 IGNORED_USER_OPTIONS = {"output", "options_file", "checkpoint_dir", "checkpoint_interval", "restart"}
@@ -168,6 +175,20 @@ def law_options(porosity: float, d: float, a: argparse.Namespace) -> Dict[str, s
     return out
 
 
+def point_stress(arrangement: str, porosity: float, d: float, a: argparse.Namespace, nu: float = 0.3) -> tuple:
+    """(sigma_p/E_f, sigma0/E_f) of one point: the study's -preload and -load, both scaled by one factor
+    (to 3 significant digits, at most 1) where the analytical strain under their sum would pass
+    -strain_target; unchanged with -strain_target 0."""
+    total = a.preload + a.load
+    if not a.strain_target or total <= 0:
+        return a.preload, a.load
+    d_over_s = d / spacing_for(porosity, d)
+    if float(sm.strain(arrangement, d_over_s, nu, total)) <= a.strain_target:
+        return a.preload, a.load
+    f = float(f"{sm.stress_ratio_at_strain(arrangement, d_over_s, nu, a.strain_target) / total:.3g}")
+    return float(_fmt(a.preload * f)), float(_fmt(a.load * f))
+
+
 def plan_runs(a: argparse.Namespace) -> List[Run]:
     """The runs for the chosen arrangements, porosities, diameters and parts."""
     runs = []
@@ -181,8 +202,9 @@ def plan_runs(a: argparse.Namespace) -> List[Run]:
                 for flow in a.flows:
                     opts = {"scene": "fibre-cell", **geo, "flow": flow, **fc_extra}
                     runs.append(Run(f"{tag}_{flow}", flow, arr, n, opts, d))
-                comp = {"scene": "compression", **geo, "layers": str(a.layers), "load": _fmt(a.load),
-                        "preload": _fmt(a.preload)}
+                preload, load = point_stress(arr, n, d, a)
+                comp = {"scene": "compression", **geo, "layers": str(a.layers), "load": _fmt(load),
+                        "preload": _fmt(preload)}
                 comp.update(law_options(n, d, a))  # the same contact law in lattice units at every diameter
                 comp.update(cp_extra)
                 dry = {**comp, "fluid": "none"}
@@ -344,7 +366,9 @@ def collect(runs: Sequence[Run], study_dir: str, a: argparse.Namespace, nu: floa
         spacing = spacing_for(n_target, d)
         n = 1.0 - math.pi * d / (4.0 * spacing)
         row = {"arrangement": arr, "porosity_target": n_target, "porosity": n, "s_over_d": spacing / d,
-               "diameter_lu": d, "spacing_lu": spacing, "load": a.load}
+               "diameter_lu": d, "spacing_lu": spacing}
+        preload, load = point_stress(arr, n_target, d, a)
+        row["load"] = load
         row["k_through"] = _figure(s.get("through"), "permeability")
         row["k_inplane"] = _figure(s.get("inplane"), "permeability")
         for name, v in pm.through_plane_models(n).items():
@@ -361,11 +385,12 @@ def collect(runs: Sequence[Run], study_dir: str, a: argparse.Namespace, nu: floa
         row["eavg_over_ef"] = _figure(s.get("wet"), "eavg_over_ef")
         row["fit_rms_error"] = _figure(s.get("wet"), "fit_rms_error")
         row["k_over_d2_wet"] = _figure(s.get("wet"), "k_over_d2")
-        row["preload"] = a.preload
+        row["preload"] = preload
         # The analytical modulus measured as the scene measures E_static: the increment about the preload.
-        row["analytical"] = float(sm.increment_modulus(arr, d / spacing, nu, a.preload, a.load))
-        row["analytical_secant"] = float(sm.modulus(arr, d / spacing, nu, a.preload + a.load, "secant"))
-        row["analytical_tangent"] = float(sm.modulus(arr, d / spacing, nu, a.preload + 0.5 * a.load, "tangent"))
+        row["analytical"] = float(sm.increment_modulus(arr, d / spacing, nu, preload, load))
+        row["analytical_secant"] = float(sm.modulus(arr, d / spacing, nu, preload + load, "secant"))
+        row["analytical_tangent"] = float(sm.modulus(arr, d / spacing, nu, preload + 0.5 * load, "tangent"))
+        row["analytical_strain"] = float(sm.strain(arr, d / spacing, nu, preload + load))
         row["bending_limit"] = float(sm.bending_modulus(d / spacing)) if arr == "staggered" else math.nan
         for kind in RUN_KINDS:
             row[f"cost_{kind}_s"] = _wall(s.get(kind))
@@ -421,15 +446,15 @@ def _estatic(r: dict) -> str:
 
 def _point_table(rows: Sequence[dict]) -> List[str]:
     lines = ["| arrangement | n | s/d | K_through/d² | Gebart sq. | T–R through | K_inplane/d² | T–R in-plane "
-             "| E_static/E_f | analytical | sim/analyt. | E_b/E_f | E_avg/E_f | cost (s) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| σ_p/E_f | E_static/E_f | analytical | sim/analyt. | E_b/E_f | E_avg/E_f | cost (s) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         ratio = r["estatic_over_ef"] / r["analytical"]
         cost = sum(v for k, v in r.items() if k.startswith("cost_") and math.isfinite(v))
         lines.append(
             f"| {r['arrangement']} | {r['porosity']:.3f} | {r['s_over_d']:.3f} | {_g(r['k_through'])} "
             f"| {_g(r['k_through_gebart_square'])} | {_g(r['k_through_tomadakis_robertson'])} | {_g(r['k_inplane'])} "
-            f"| {_g(r['k_inplane_tomadakis_robertson'])} | {_estatic(r)} | {_g(r['analytical'])} "
+            f"| {_g(r['k_inplane_tomadakis_robertson'])} | {_g(r['preload'])} | {_estatic(r)} | {_g(r['analytical'])} "
             f"| {_g(ratio, '{:.2f}')} | {_g(r['eb_over_ef'])} | {_g(r['eavg_over_ef'])} | {cost:.0f} |")
     return lines
 
@@ -496,6 +521,8 @@ def _pair_lines(rows: Sequence[dict]) -> List[str]:
 def markdown(rows: Sequence[dict], a: argparse.Namespace) -> str:
     lines = [f"# Micro-structure study: {a.layers} layers, preload sigma_p/E_f = {a.preload:g}, increment "
              f"sigma0/E_f = {a.load:g}", "",
+             f"A point whose analytical strain under their sum would pass {a.strain_target:g} has both scaled down "
+             "together (-strain_target; its sigma_p/E_f in the table, the ratio of increment to preload kept).", "",
              "K/d^2 of the unit cell (fibre-cell) against Gebart (square, transverse), Tomadakis-Robertson "
              "(2-D layered); E_static/E_f (dry compression, the load increment about the preload) against the "
              "analytical "
@@ -523,7 +550,9 @@ def plot(rows: Sequence[dict], study_dir: str) -> List[str]:
         counts[r["diameter_lu"]] = counts.get(r["diameter_lu"], 0) + 1
     d_main = max(counts, key=lambda d: (counts[d], -d))
     rows = [r for r in rows if r["diameter_lu"] == d_main]  # the plots show one diameter
-    load, preload = rows[0]["load"], rows[0]["preload"]
+    # The study's stress: the largest (a point scaled down by -strain_target has less, its own marker).
+    preload = max(r["preload"] for r in rows)
+    load = max(r["load"] for r in rows)
     marks = {"inline": "s", "staggered": "o"}
     nn = np.linspace(min(r["porosity"] for r in rows) - 0.02, max(r["porosity"] for r in rows) + 0.02, 80)
     paths = []
@@ -563,6 +592,10 @@ def plot(rows: Sequence[dict], study_dir: str) -> List[str]:
             ax.semilogy(n, wet, "x", color=color, label=f"{arr}, E_b fit (saturated)")
         ax.semilogy(nn, sm.increment_modulus(arr, 4 * (1 - nn) / math.pi, 0.3, preload, load), "-", color=color, lw=1,
                     label=f"{arr}, analytical")
+        low = [r for r in sel if r["preload"] < preload]
+        if low:
+            ax.semilogy([r["porosity"] for r in low], [r["analytical"] for r in low], "+", color=color, ms=8,
+                        label=f"{arr}, analytical at the point's lower stress")
         m, dm, k = laws[arr]
         if math.isfinite(m):
             ax.semilogy(nn, k * (1 - nn) ** m, ":", color=color, lw=1, label=f"{arr}, (1-n)^{m:.2f}±{dm:.2f}")
@@ -642,6 +675,10 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("-preload", type=float, default=2e-4,
                    help="compression: sigma_p/E_f the stack carries before -load (default 2e-4, the scene's: the "
                         "moduli are tangents about it, docs/compression.md; 0: secants from zero stress)")
+    p.add_argument("-strain_target", type=float, default=STRAIN_TARGET,
+                   help=f"compression: scale a point's -preload and -load down together where the analytical strain "
+                        f"under their sum would exceed this (default {STRAIN_TARGET:g}: only the n = 0.85 stacks at "
+                        "d = 9; 0: every point at -preload and -load)")
     p.add_argument("-compression", choices=("dry", "full", "both", "none"), default="dry",
                    help="dry: only the dry static run (-fluid none); full: the saturated run (which makes its own "
                         "dry and permeability pre-runs); both; none (default dry)")

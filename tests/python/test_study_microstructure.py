@@ -136,6 +136,26 @@ def test_diameter_pair_keeps_the_contact_amplitude_in_lattice_units():
     assert runs["staggered_n0.607_d16_dry"].options["contact_amplitude"] == "0.125"
 
 
+def test_sparse_points_get_a_smaller_stress_that_keeps_the_strain_small():
+    # -strain_target (default 0.06): the staggered n = 0.85 stack at d = 9 would strain 0.185 analytically
+    # (0.102 simulated: refused by compression's small-strain limit 0.05) under the study's 2.4e-4 E_f; its
+    # preload and increment are scaled down together, to the analytical strain 0.06, their ratio kept.
+    a = st.parser().parse_args(["-porosities", "0.77,0.85", "-flows", ""])
+    dry = {r.name: r.options for r in st.plan_runs(a)}
+    assert (dry["staggered_n0.770_dry"]["preload"], dry["staggered_n0.770_dry"]["load"]) == ("0.0002", "4e-05")
+    p, l = (float(dry["staggered_n0.850_dry"][k]) for k in ("preload", "load"))
+    assert p / l == pytest.approx(5.0) and 5e-5 < p < 6e-5
+    d_over_s = 9 / st.spacing_for(0.85, 9)
+    assert float(sm.strain("staggered", d_over_s, 0.3, p + l)) == pytest.approx(0.06, rel=2e-3)
+    assert float(dry["inline_n0.850_dry"]["preload"]) == pytest.approx(2e-4, rel=0.03)  # 0.0608 -> 0.06
+    # The table's analytical value is that of the point's own increment; -strain_target 0 keeps the study's.
+    row = [r for r in st.collect([st.Run("x", "dry", "staggered", 0.85, {})], "/nonexistent", a)][0]
+    assert row["preload"] == p and row["analytical"] == pytest.approx(
+        float(sm.increment_modulus("staggered", d_over_s, 0.3, p, l)))
+    a0 = st.parser().parse_args(["-porosities", "0.85", "-flows", "", "-strain_target", "0"])
+    assert {r.options["preload"] for r in st.plan_runs(a0)} == {"0.0002"}
+
+
 def test_power_law_fit_recovers_exponent():
     n = np.linspace(0.45, 0.85, 6)
     m, dm, k = st.fit_power_law(n, 0.3 * (1 - n) ** 4.2)
