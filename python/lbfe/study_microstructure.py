@@ -414,8 +414,20 @@ def fit_power_law(porosity, modulus):
     return float(coef[0]), float(math.sqrt(cov[0][0])), float(math.exp(coef[1]))
 
 
+AT_STUDY_STRESS = 0.95  # a point within 5 % of the study's preload counts as at its stress (power_laws)
+
+
+def at_study_stress(rows: Sequence[dict]) -> List[dict]:
+    """The rows at the study's stress: a tangent modulus depends on the preload (Hertz), so a point that
+    -strain_target scaled down by more than 5 % is left out of the power-law fits."""
+    top = max((r.get("preload", 0.0) for r in rows), default=0.0)
+    return [r for r in rows if r.get("preload", 0.0) >= AT_STUDY_STRESS * top]
+
+
 def power_laws(rows: Sequence[dict], key: str = "estatic_over_ef") -> Dict[str, tuple]:
+    """E = k (1 - n)^m fitted per arrangement over the points at the study's stress (at_study_stress)."""
     out = {}
+    rows = at_study_stress(rows)
     for arr in sorted({r["arrangement"] for r in rows}):
         sel = [r for r in rows if r["arrangement"] == arr]
         out[arr] = fit_power_law([r["porosity"] for r in sel], [r[key] for r in sel])
@@ -461,9 +473,9 @@ def _point_table(rows: Sequence[dict]) -> List[str]:
 
 def _fits(rows: Sequence[dict]) -> List[str]:
     lines = ["Power law E_static/E_f = k (1 - n)^m (least squares in logs, m ± its standard error; Toll's planar "
-             "mats: m = 5):", ""]
+             "mats: m = 5), over the points at the study's stress:", ""]
     for arr, (m, dm, k) in power_laws(rows).items():
-        same = [r for r in rows
+        same = [r for r in at_study_stress(rows)
                 if r["arrangement"] == arr and math.isfinite(r["estatic_over_ef"])]  # the simulated points' n
         mm = power_laws(same, "analytical")[arr][0] if same else math.nan
         lines.append(f"- {arr}: m = {_g(m, '{:.2f}')} ± {_g(dm, '{:.2f}')} (k = {_g(k)}); the analytical "

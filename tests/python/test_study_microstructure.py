@@ -156,6 +156,17 @@ def test_sparse_points_get_a_smaller_stress_that_keeps_the_strain_small():
     assert {r.options["preload"] for r in st.plan_runs(a0)} == {"0.0002"}
 
 
+def test_power_law_leaves_out_a_point_at_a_lower_stress():
+    # A tangent modulus depends on the preload (Hertz): a point scaled down by -strain_target is not fitted.
+    n = np.array([0.5, 0.6, 0.7, 0.85])
+    rows = [{"arrangement": "staggered", "porosity": x, "preload": p, "estatic_over_ef": 0.2 * (1 - x) ** 2}
+            for x, p in zip(n, (2e-4, 2e-4, 2e-4, 5.6e-5))]
+    rows[-1]["estatic_over_ef"] *= 0.1  # far off the law: fitted, it would pull m up
+    m, _, k = st.power_laws(rows)["staggered"]
+    assert m == pytest.approx(2.0, rel=1e-9) and k == pytest.approx(0.2, rel=1e-9)
+    assert [r["porosity"] for r in st.at_study_stress(rows)] == [0.5, 0.6, 0.7]
+
+
 def test_power_law_fit_recovers_exponent():
     n = np.linspace(0.45, 0.85, 6)
     m, dm, k = st.fit_power_law(n, 0.3 * (1 - n) ** 4.2)
