@@ -376,6 +376,8 @@ def collect(runs: Sequence[Run], study_dir: str, a: argparse.Namespace, nu: floa
         for name, v in pm.inplane_models(n).items():
             row[f"k_inplane_{name}"] = float(v)
         row["estatic_over_ef"] = _figure(s.get("dry"), "estatic_over_ef")
+        if not math.isfinite(row["estatic_over_ef"]):  # a saturated run's own dry relaxation, without a dry run
+            row["estatic_over_ef"] = _figure(s.get("wet"), "estatic_over_ef")
         row["static_strain"] = _figure(s.get("dry"), "static_strain")
         row["esecant_over_ef"] = _figure(s.get("dry"), "esecant_over_ef")
         row["static_exponent"] = _figure(s.get("dry"), "static_exponent")
@@ -502,7 +504,7 @@ def diameter_pairs(rows: Sequence[dict]) -> List[dict]:
             continue
         r1, r2 = sorted(sel, key=lambda r: r["diameter_lu"])[:2]
         diff = {k: r2[k] / r1[k] - 1.0 for k in ("estatic_over_ef", "eb_over_ef", "eavg_over_ef", "k_through",
-                                                 "k_inplane")}
+                                                 "k_inplane", "k_over_d2_wet")}
         out.append({"arrangement": arr, "porosity": r1["porosity"], "d1": r1["diameter_lu"],
                     "d2": r2["diameter_lu"], "r1": r1, "r2": r2, **{f"diff_{k}": v for k, v in diff.items()}})
     return out
@@ -514,7 +516,7 @@ def _pair_lines(rows: Sequence[dict]) -> List[str]:
         return []
     lines = ["", "## Diameter independence (same lattice spacing, contact law and load in lattice units)", "",
              "| arrangement | n | d1 → d2 (lu) | E_static/E_f | Δ | E_b/E_f | Δ (5 %) | K_through/d² | Δ (3 %) "
-             "| K_inplane/d² | Δ |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| K_inplane/d² | Δ | K/d² pre-run | Δ |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
 
     def pct(v):
         return _g(100 * v, "{:+.1f} %")
@@ -526,7 +528,9 @@ def _pair_lines(rows: Sequence[dict]) -> List[str]:
             f"| {_g(r1['estatic_over_ef'])} → {_g(r2['estatic_over_ef'])} | {pct(p['diff_estatic_over_ef'])} "
             f"| {_g(r1['eb_over_ef'])} → {_g(r2['eb_over_ef'])} | {pct(p['diff_eb_over_ef'])} "
             f"| {_g(r1['k_through'], '{:.4g}')} → {_g(r2['k_through'], '{:.4g}')} | {pct(p['diff_k_through'])} "
-            f"| {_g(r1['k_inplane'], '{:.4g}')} → {_g(r2['k_inplane'], '{:.4g}')} | {pct(p['diff_k_inplane'])} |")
+            f"| {_g(r1['k_inplane'], '{:.4g}')} → {_g(r2['k_inplane'], '{:.4g}')} | {pct(p['diff_k_inplane'])} "
+            f"| {_g(r1['k_over_d2_wet'], '{:.4g}')} → {_g(r2['k_over_d2_wet'], '{:.4g}')} "
+            f"| {pct(p['diff_k_over_d2_wet'])} |")
     return lines
 
 
