@@ -448,16 +448,17 @@ PetscErrorCode CompressionScene::Run(RunContext &ctx) {
   ctx.summary.Derived("preload", sigmap_);
   ctx.summary.Derived("m_static", m_static_);
   ctx.summary.Figure("estatic_over_ef", m_static_ / E_);
-  PetscCheck(m_static_ < 0.1 * fluid_.rho0 / 3, ctx.comm, PETSC_ERR_ARG_OUTOFRANGE,
-             "the stack's static modulus %.3g (lattice) is %.2f of the fluid's bulk modulus 1/3: the incompressible "
-             "poroelastic theory needs << 1; lower -compressibility (now %g)",
-             m_static_, m_static_ * 3 / fluid_.rho0, compressibility_);
   if (fluid_mode_ == 1) {
     PetscCall(ReportSI(ctx, nlohmann::json::object()));
     PetscCall(VecDestroy(&preload_u_));
     PetscCall(ctx.CheckOptionsUsed());
     PetscFunctionReturn(0);
   }
+  // Only the saturated column needs the stack soft against the fluid (a dry run has none).
+  PetscCheck(m_static_ < 0.1 * fluid_.rho0 / 3, ctx.comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "the stack's static modulus %.3g (lattice) is %.2f of the fluid's bulk modulus 1/3: the incompressible "
+             "poroelastic theory needs << 1; lower -compressibility (now %g)",
+             m_static_, m_static_ * 3 / fluid_.rho0, compressibility_);
   if (permeability_ > 0)
     k_ = permeability_ * geom_.d * geom_.d;
   else if (!restart)
