@@ -287,6 +287,24 @@ def command(run: Run, exe: str, run_dir: str, np_: int) -> List[str]:
     return cmd
 
 
+CPU_NAME = "study_cpu_s.txt"  # written by run_local into each run directory
+
+
+def _children_cpu() -> float:
+    """User + system CPU seconds of the finished child processes (mpiexec's ranks included)."""
+    import resource
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
+
+
+def _cpu(run_dir: str) -> float:
+    try:
+        with open(os.path.join(run_dir, CPU_NAME)) as f:
+            return float(f.read())
+    except (OSError, ValueError):
+        return math.nan
+
+
 def run_local(runs: Sequence[Run], study_dir: str, exe: str, np_: int, timeout: Optional[float],
               log=print) -> Dict[str, float]:
     """Runs what is not done yet, one after another; returns the wall time of each run made."""
@@ -300,13 +318,15 @@ def run_local(runs: Sequence[Run], study_dir: str, exe: str, np_: int, timeout: 
             continue
         os.makedirs(run_dir, exist_ok=True)
         cmd = command(run, exe, run_dir, np_)
-        t0 = time.time()
+        t0, cpu0 = time.time(), _children_cpu()
         with open(os.path.join(run_dir, "study.log"), "w") as out:
             try:
                 rc = subprocess.run(cmd, stdout=out, stderr=subprocess.STDOUT, env=env, timeout=timeout).returncode
             except subprocess.TimeoutExpired:
                 rc = "timeout"
         walls[run.name] = time.time() - t0
+        with open(os.path.join(run_dir, CPU_NAME), "w") as f:  # the run's CPU seconds, all its ranks
+            f.write(f"{_children_cpu() - cpu0:.3f}\n")
         s = read_summary(run_dir)
         status = s.get("status") if s else "no summary.json"
         log(f"[{i}/{len(runs)}] {run.name}: {status} (exit {rc}, {walls[run.name]:.1f} s)"
@@ -357,10 +377,13 @@ def _wall(s: Optional[dict]) -> float:
 def collect(runs: Sequence[Run], study_dir: str, a: argparse.Namespace, nu: float = 0.3) -> List[dict]:
     """One row per (arrangement, porosity): the runs' figures, the models, the analytical modulus."""
     by_point: Dict[tuple, Dict[str, Optional[dict]]] = {}
+    cpu: Dict[tuple, Dict[str, float]] = {}
     for r in runs:  # only runs made with this plan's options count (a stale run's figures do not)
         run_dir = os.path.join(study_dir, "runs", r.name)
         s = read_summary(run_dir)  # kept when failed too (its state shows), figures only when completed
         by_point.setdefault((r.arrangement, r.porosity, r.diameter), {})[r.kind] = s if same_options(r, s) else None
+        if same_options(r, s):
+            cpu.setdefault((r.arrangement, r.porosity, r.diameter), {})[r.kind] = _cpu(run_dir)
     rows = []
     for (arr, n_target, d), s in by_point.items():
         spacing = spacing_for(n_target, d)
@@ -396,6 +419,8 @@ def collect(runs: Sequence[Run], study_dir: str, a: argparse.Namespace, nu: floa
         row["bending_limit"] = float(sm.bending_modulus(d / spacing)) if arr == "staggered" else math.nan
         for kind in RUN_KINDS:
             row[f"cost_{kind}_s"] = _wall(s.get(kind))
+        row["cpu_s"] = sum(v for v in cpu.get((arr, n_target, d), {}).values() if math.isfinite(v)) \
+            if any(math.isfinite(v) for v in cpu.get((arr, n_target, d), {}).values()) else math.nan
         rows.append(row)
     rows.sort(key=lambda r: (r["diameter_lu"], r["arrangement"], r["porosity"]))
     return rows
@@ -549,7 +574,10 @@ def markdown(rows: Sequence[dict], a: argparse.Namespace) -> str:
         lines += ["", f"## d = {d:g} lu", ""] + _point_table(sel) + [""] + _fits(sel)
     lines += _pair_lines(rows)
     total = sum(v for r in rows for k, v in r.items() if k.startswith("cost_") and math.isfinite(v))
-    lines += ["", f"Total cost of the runs: {total:.0f} core-s ({total / 3600:.3f} core-hours)."]
+    cpu = [r["cpu_s"] for r in rows if math.isfinite(r.get("cpu_s", math.nan))]
+    lines += ["", f"Total cost of the runs: {total:.0f} core-s of wall time ({total / 3600:.3f} core-hours)"
+              + (f"; CPU time of the {len(cpu)} points run by this driver: {sum(cpu):.0f} s "
+                 f"({sum(cpu) / 3600:.3f} CPU-hours)." if cpu else ".")]
     return "\n".join(lines) + "\n"
 
 

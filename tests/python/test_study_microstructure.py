@@ -52,6 +52,10 @@ def test_reduced_study_writes_table_csv_and_plots(reduced_study):
     assert "Inline over staggered" in table
     for name in ("permeability.png", "modulus.png", "permeability_modulus.png"):
         assert os.path.getsize(os.path.join(study, name)) > 5000
+    # Each run's CPU seconds (the cost in CPU-hours): positive, at most the wall time's share.
+    for r in rows:
+        assert 0 < float(r["cpu_s"]) < 4 * sum(float(r[k]) for k in r if k.startswith("cost_") and r[k] != "nan")
+    assert "CPU time of the 4 points" in table
 
 
 def test_modulus_falls_with_porosity_as_the_analytical_one(reduced_study):
