@@ -636,7 +636,8 @@ def plot(rows: Sequence[dict], study_dir: str) -> List[str]:
             ax.semilogy(n, wet, "x", color=color, label=f"{arr}, E_b fit (saturated)")
         ax.semilogy(nn, sm.increment_modulus(arr, 4 * (1 - nn) / math.pi, 0.3, preload, load), "-", color=color, lw=1,
                     label=f"{arr}, analytical")
-        low = [r for r in sel if r["preload"] < preload]
+        at_stress = at_study_stress(rows)
+        low = [r for r in sel if r not in at_stress]  # the points the power laws leave out
         if low:
             ax.semilogy([r["porosity"] for r in low], [r["analytical"] for r in low], "+", color=color, ms=8,
                         label=f"{arr}, analytical at the point's lower stress")
