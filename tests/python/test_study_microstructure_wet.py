@@ -12,8 +12,8 @@ halfway walls the pre-run K/d^2 at d = 6 is 20 % low (0.01933 -> 0.02438, +26 %)
 +10.6 %: both checks fail.
 
 Cost: two saturated columns (8 631 FE dofs each, ~10 000 LB steps, two explicit dry relaxations),
-27 + 39 s of CPU time, 5-6 min of wall time each on the shared 2-core VM under a load of ~11 (the runs got
-12-18 % of a core); about 70 s on a quiet machine."""
+22 + 28 s of CPU time; the test took 92 s of wall (32 + 59 s for the runs) on the shared 2-core VM under a
+load of ~5, 366 s under a load of ~11."""
 
 from lbfe import study_microstructure as st
 
