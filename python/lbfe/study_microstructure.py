@@ -61,6 +61,13 @@ SCENE_SC, SCENE_SIGMA = 0.025, 0.005  # its -contact_sc, -contact_sigma defaults
 # staggered n = 0.85 column (s/d = 5.2, long soft spans, slow lowest mode) did not come to rest within
 # 20000 steps; the driver gives the points from this porosity up a larger budget.
 DRY_MAX_STEPS_HIGH, HIGH_POROSITY = 60000, 0.8
+# The largest analytical strain (lbfe.stack_modulus, secant, under sigma_p + sigma0) a point may reach at
+# the study's stress: a point whose stack would strain more gets its preload and increment scaled down
+# together (point_stress). The simulated stacks are 1.3-1.8 times stiffer than the analytical model at
+# d = 9 lu, so 0.06 keeps their strain inside compression's small-strain limit 0.05; it leaves every
+# point up to n = 0.77 at the study's stress (analytical strains 0.010-0.053) and scales the two n = 0.85
+# stacks (0.061 inline, 0.185 staggered: the staggered one strained 0.102 in the scene and was refused).
+STRAIN_TARGET = 0.06
 CSV_NAME, TABLE_NAME = "microstructure.csv", "microstructure.md"
 # user_options keys that are not the study's own (job scripts add them).
 IGNORED_USER_OPTIONS = {"output", "options_file", "checkpoint_dir", "checkpoint_interval", "restart"}
@@ -168,6 +175,20 @@ def law_options(porosity: float, d: float, a: argparse.Namespace) -> Dict[str, s
     return out
 
 
+def point_stress(arrangement: str, porosity: float, d: float, a: argparse.Namespace, nu: float = 0.3) -> tuple:
+    """(sigma_p/E_f, sigma0/E_f) of one point: the study's -preload and -load, both scaled by one factor
+    (to 3 significant digits, at most 1) where the analytical strain under their sum would pass
+    -strain_target; unchanged with -strain_target 0."""
+    total = a.preload + a.load
+    if not a.strain_target or total <= 0:
+        return a.preload, a.load
+    d_over_s = d / spacing_for(porosity, d)
+    if float(sm.strain(arrangement, d_over_s, nu, total)) <= a.strain_target:
+        return a.preload, a.load
+    f = float(f"{sm.stress_ratio_at_strain(arrangement, d_over_s, nu, a.strain_target) / total:.3g}")
+    return float(_fmt(a.preload * f)), float(_fmt(a.load * f))
+
+
 def plan_runs(a: argparse.Namespace) -> List[Run]:
     """The runs for the chosen arrangements, porosities, diameters and parts."""
     runs = []
@@ -181,8 +202,9 @@ def plan_runs(a: argparse.Namespace) -> List[Run]:
                 for flow in a.flows:
                     opts = {"scene": "fibre-cell", **geo, "flow": flow, **fc_extra}
                     runs.append(Run(f"{tag}_{flow}", flow, arr, n, opts, d))
-                comp = {"scene": "compression", **geo, "layers": str(a.layers), "load": _fmt(a.load),
-                        "preload": _fmt(a.preload)}
+                preload, load = point_stress(arr, n, d, a)
+                comp = {"scene": "compression", **geo, "layers": str(a.layers), "load": _fmt(load),
+                        "preload": _fmt(preload)}
                 comp.update(law_options(n, d, a))  # the same contact law in lattice units at every diameter
                 comp.update(cp_extra)
                 dry = {**comp, "fluid": "none"}
@@ -265,6 +287,24 @@ def command(run: Run, exe: str, run_dir: str, np_: int) -> List[str]:
     return cmd
 
 
+CPU_NAME = "study_cpu_s.txt"  # written by run_local into each run directory
+
+
+def _children_cpu() -> float:
+    """User + system CPU seconds of the finished child processes (mpiexec's ranks included)."""
+    import resource
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
+
+
+def _cpu(run_dir: str) -> float:
+    try:
+        with open(os.path.join(run_dir, CPU_NAME)) as f:
+            return float(f.read())
+    except (OSError, ValueError):
+        return math.nan
+
+
 def run_local(runs: Sequence[Run], study_dir: str, exe: str, np_: int, timeout: Optional[float],
               log=print) -> Dict[str, float]:
     """Runs what is not done yet, one after another; returns the wall time of each run made."""
@@ -278,13 +318,15 @@ def run_local(runs: Sequence[Run], study_dir: str, exe: str, np_: int, timeout: 
             continue
         os.makedirs(run_dir, exist_ok=True)
         cmd = command(run, exe, run_dir, np_)
-        t0 = time.time()
+        t0, cpu0 = time.time(), _children_cpu()
         with open(os.path.join(run_dir, "study.log"), "w") as out:
             try:
                 rc = subprocess.run(cmd, stdout=out, stderr=subprocess.STDOUT, env=env, timeout=timeout).returncode
             except subprocess.TimeoutExpired:
                 rc = "timeout"
         walls[run.name] = time.time() - t0
+        with open(os.path.join(run_dir, CPU_NAME), "w") as f:  # the run's CPU seconds, all its ranks
+            f.write(f"{_children_cpu() - cpu0:.3f}\n")
         s = read_summary(run_dir)
         status = s.get("status") if s else "no summary.json"
         log(f"[{i}/{len(runs)}] {run.name}: {status} (exit {rc}, {walls[run.name]:.1f} s)"
@@ -335,16 +377,21 @@ def _wall(s: Optional[dict]) -> float:
 def collect(runs: Sequence[Run], study_dir: str, a: argparse.Namespace, nu: float = 0.3) -> List[dict]:
     """One row per (arrangement, porosity): the runs' figures, the models, the analytical modulus."""
     by_point: Dict[tuple, Dict[str, Optional[dict]]] = {}
+    cpu: Dict[tuple, Dict[str, float]] = {}
     for r in runs:  # only runs made with this plan's options count (a stale run's figures do not)
         run_dir = os.path.join(study_dir, "runs", r.name)
         s = read_summary(run_dir)  # kept when failed too (its state shows), figures only when completed
         by_point.setdefault((r.arrangement, r.porosity, r.diameter), {})[r.kind] = s if same_options(r, s) else None
+        if same_options(r, s):
+            cpu.setdefault((r.arrangement, r.porosity, r.diameter), {})[r.kind] = _cpu(run_dir)
     rows = []
     for (arr, n_target, d), s in by_point.items():
         spacing = spacing_for(n_target, d)
         n = 1.0 - math.pi * d / (4.0 * spacing)
         row = {"arrangement": arr, "porosity_target": n_target, "porosity": n, "s_over_d": spacing / d,
-               "diameter_lu": d, "spacing_lu": spacing, "load": a.load}
+               "diameter_lu": d, "spacing_lu": spacing}
+        preload, load = point_stress(arr, n_target, d, a)
+        row["load"] = load
         row["k_through"] = _figure(s.get("through"), "permeability")
         row["k_inplane"] = _figure(s.get("inplane"), "permeability")
         for name, v in pm.through_plane_models(n).items():
@@ -352,6 +399,8 @@ def collect(runs: Sequence[Run], study_dir: str, a: argparse.Namespace, nu: floa
         for name, v in pm.inplane_models(n).items():
             row[f"k_inplane_{name}"] = float(v)
         row["estatic_over_ef"] = _figure(s.get("dry"), "estatic_over_ef")
+        if not math.isfinite(row["estatic_over_ef"]):  # a saturated run's own dry relaxation, without a dry run
+            row["estatic_over_ef"] = _figure(s.get("wet"), "estatic_over_ef")
         row["static_strain"] = _figure(s.get("dry"), "static_strain")
         row["esecant_over_ef"] = _figure(s.get("dry"), "esecant_over_ef")
         row["static_exponent"] = _figure(s.get("dry"), "static_exponent")
@@ -361,14 +410,17 @@ def collect(runs: Sequence[Run], study_dir: str, a: argparse.Namespace, nu: floa
         row["eavg_over_ef"] = _figure(s.get("wet"), "eavg_over_ef")
         row["fit_rms_error"] = _figure(s.get("wet"), "fit_rms_error")
         row["k_over_d2_wet"] = _figure(s.get("wet"), "k_over_d2")
-        row["preload"] = a.preload
+        row["preload"] = preload
         # The analytical modulus measured as the scene measures E_static: the increment about the preload.
-        row["analytical"] = float(sm.increment_modulus(arr, d / spacing, nu, a.preload, a.load))
-        row["analytical_secant"] = float(sm.modulus(arr, d / spacing, nu, a.preload + a.load, "secant"))
-        row["analytical_tangent"] = float(sm.modulus(arr, d / spacing, nu, a.preload + 0.5 * a.load, "tangent"))
+        row["analytical"] = float(sm.increment_modulus(arr, d / spacing, nu, preload, load))
+        row["analytical_secant"] = float(sm.modulus(arr, d / spacing, nu, preload + load, "secant"))
+        row["analytical_tangent"] = float(sm.modulus(arr, d / spacing, nu, preload + 0.5 * load, "tangent"))
+        row["analytical_strain"] = float(sm.strain(arr, d / spacing, nu, preload + load))
         row["bending_limit"] = float(sm.bending_modulus(d / spacing)) if arr == "staggered" else math.nan
         for kind in RUN_KINDS:
             row[f"cost_{kind}_s"] = _wall(s.get(kind))
+        row["cpu_s"] = sum(v for v in cpu.get((arr, n_target, d), {}).values() if math.isfinite(v)) \
+            if any(math.isfinite(v) for v in cpu.get((arr, n_target, d), {}).values()) else math.nan
         rows.append(row)
     rows.sort(key=lambda r: (r["diameter_lu"], r["arrangement"], r["porosity"]))
     return rows
@@ -389,8 +441,20 @@ def fit_power_law(porosity, modulus):
     return float(coef[0]), float(math.sqrt(cov[0][0])), float(math.exp(coef[1]))
 
 
+AT_STUDY_STRESS = 0.95  # a point within 5 % of the study's preload counts as at its stress (power_laws)
+
+
+def at_study_stress(rows: Sequence[dict]) -> List[dict]:
+    """The rows at the study's stress: a tangent modulus depends on the preload (Hertz), so a point that
+    -strain_target scaled down by more than 5 % is left out of the power-law fits."""
+    top = max((r.get("preload", 0.0) for r in rows), default=0.0)
+    return [r for r in rows if r.get("preload", 0.0) >= AT_STUDY_STRESS * top]
+
+
 def power_laws(rows: Sequence[dict], key: str = "estatic_over_ef") -> Dict[str, tuple]:
+    """E = k (1 - n)^m fitted per arrangement over the points at the study's stress (at_study_stress)."""
     out = {}
+    rows = at_study_stress(rows)
     for arr in sorted({r["arrangement"] for r in rows}):
         sel = [r for r in rows if r["arrangement"] == arr]
         out[arr] = fit_power_law([r["porosity"] for r in sel], [r[key] for r in sel])
@@ -421,24 +485,24 @@ def _estatic(r: dict) -> str:
 
 def _point_table(rows: Sequence[dict]) -> List[str]:
     lines = ["| arrangement | n | s/d | K_through/d² | Gebart sq. | T–R through | K_inplane/d² | T–R in-plane "
-             "| E_static/E_f | analytical | sim/analyt. | E_b/E_f | E_avg/E_f | cost (s) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| σ_p/E_f | E_static/E_f | analytical | sim/analyt. | E_b/E_f | E_avg/E_f | cost (s) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         ratio = r["estatic_over_ef"] / r["analytical"]
         cost = sum(v for k, v in r.items() if k.startswith("cost_") and math.isfinite(v))
         lines.append(
             f"| {r['arrangement']} | {r['porosity']:.3f} | {r['s_over_d']:.3f} | {_g(r['k_through'])} "
             f"| {_g(r['k_through_gebart_square'])} | {_g(r['k_through_tomadakis_robertson'])} | {_g(r['k_inplane'])} "
-            f"| {_g(r['k_inplane_tomadakis_robertson'])} | {_estatic(r)} | {_g(r['analytical'])} "
+            f"| {_g(r['k_inplane_tomadakis_robertson'])} | {_g(r['preload'])} | {_estatic(r)} | {_g(r['analytical'])} "
             f"| {_g(ratio, '{:.2f}')} | {_g(r['eb_over_ef'])} | {_g(r['eavg_over_ef'])} | {cost:.0f} |")
     return lines
 
 
 def _fits(rows: Sequence[dict]) -> List[str]:
     lines = ["Power law E_static/E_f = k (1 - n)^m (least squares in logs, m ± its standard error; Toll's planar "
-             "mats: m = 5):", ""]
+             "mats: m = 5), over the points at the study's stress:", ""]
     for arr, (m, dm, k) in power_laws(rows).items():
-        same = [r for r in rows
+        same = [r for r in at_study_stress(rows)
                 if r["arrangement"] == arr and math.isfinite(r["estatic_over_ef"])]  # the simulated points' n
         mm = power_laws(same, "analytical")[arr][0] if same else math.nan
         lines.append(f"- {arr}: m = {_g(m, '{:.2f}')} ± {_g(dm, '{:.2f}')} (k = {_g(k)}); the analytical "
@@ -465,7 +529,7 @@ def diameter_pairs(rows: Sequence[dict]) -> List[dict]:
             continue
         r1, r2 = sorted(sel, key=lambda r: r["diameter_lu"])[:2]
         diff = {k: r2[k] / r1[k] - 1.0 for k in ("estatic_over_ef", "eb_over_ef", "eavg_over_ef", "k_through",
-                                                 "k_inplane")}
+                                                 "k_inplane", "k_over_d2_wet")}
         out.append({"arrangement": arr, "porosity": r1["porosity"], "d1": r1["diameter_lu"],
                     "d2": r2["diameter_lu"], "r1": r1, "r2": r2, **{f"diff_{k}": v for k, v in diff.items()}})
     return out
@@ -477,7 +541,7 @@ def _pair_lines(rows: Sequence[dict]) -> List[str]:
         return []
     lines = ["", "## Diameter independence (same lattice spacing, contact law and load in lattice units)", "",
              "| arrangement | n | d1 → d2 (lu) | E_static/E_f | Δ | E_b/E_f | Δ (5 %) | K_through/d² | Δ (3 %) "
-             "| K_inplane/d² | Δ |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| K_inplane/d² | Δ | K/d² pre-run | Δ |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
 
     def pct(v):
         return _g(100 * v, "{:+.1f} %")
@@ -489,13 +553,17 @@ def _pair_lines(rows: Sequence[dict]) -> List[str]:
             f"| {_g(r1['estatic_over_ef'])} → {_g(r2['estatic_over_ef'])} | {pct(p['diff_estatic_over_ef'])} "
             f"| {_g(r1['eb_over_ef'])} → {_g(r2['eb_over_ef'])} | {pct(p['diff_eb_over_ef'])} "
             f"| {_g(r1['k_through'], '{:.4g}')} → {_g(r2['k_through'], '{:.4g}')} | {pct(p['diff_k_through'])} "
-            f"| {_g(r1['k_inplane'], '{:.4g}')} → {_g(r2['k_inplane'], '{:.4g}')} | {pct(p['diff_k_inplane'])} |")
+            f"| {_g(r1['k_inplane'], '{:.4g}')} → {_g(r2['k_inplane'], '{:.4g}')} | {pct(p['diff_k_inplane'])} "
+            f"| {_g(r1['k_over_d2_wet'], '{:.4g}')} → {_g(r2['k_over_d2_wet'], '{:.4g}')} "
+            f"| {pct(p['diff_k_over_d2_wet'])} |")
     return lines
 
 
 def markdown(rows: Sequence[dict], a: argparse.Namespace) -> str:
     lines = [f"# Micro-structure study: {a.layers} layers, preload sigma_p/E_f = {a.preload:g}, increment "
              f"sigma0/E_f = {a.load:g}", "",
+             f"A point whose analytical strain under their sum would pass {a.strain_target:g} has both scaled down "
+             "together (-strain_target; its sigma_p/E_f in the table, the ratio of increment to preload kept).", "",
              "K/d^2 of the unit cell (fibre-cell) against Gebart (square, transverse), Tomadakis-Robertson "
              "(2-D layered); E_static/E_f (dry compression, the load increment about the preload) against the "
              "analytical "
@@ -506,7 +574,10 @@ def markdown(rows: Sequence[dict], a: argparse.Namespace) -> str:
         lines += ["", f"## d = {d:g} lu", ""] + _point_table(sel) + [""] + _fits(sel)
     lines += _pair_lines(rows)
     total = sum(v for r in rows for k, v in r.items() if k.startswith("cost_") and math.isfinite(v))
-    lines += ["", f"Total cost of the runs: {total:.0f} core-s ({total / 3600:.3f} core-hours)."]
+    cpu = [r["cpu_s"] for r in rows if math.isfinite(r.get("cpu_s", math.nan))]
+    lines += ["", f"Total cost of the runs: {total:.0f} core-s of wall time ({total / 3600:.3f} core-hours)"
+              + (f"; CPU time of the {len(cpu)} points run by this driver: {sum(cpu):.0f} s "
+                 f"({sum(cpu) / 3600:.3f} CPU-hours)." if cpu else ".")]
     return "\n".join(lines) + "\n"
 
 
@@ -523,7 +594,9 @@ def plot(rows: Sequence[dict], study_dir: str) -> List[str]:
         counts[r["diameter_lu"]] = counts.get(r["diameter_lu"], 0) + 1
     d_main = max(counts, key=lambda d: (counts[d], -d))
     rows = [r for r in rows if r["diameter_lu"] == d_main]  # the plots show one diameter
-    load, preload = rows[0]["load"], rows[0]["preload"]
+    # The study's stress: the largest (a point scaled down by -strain_target has less, its own marker).
+    preload = max(r["preload"] for r in rows)
+    load = max(r["load"] for r in rows)
     marks = {"inline": "s", "staggered": "o"}
     nn = np.linspace(min(r["porosity"] for r in rows) - 0.02, max(r["porosity"] for r in rows) + 0.02, 80)
     paths = []
@@ -563,6 +636,11 @@ def plot(rows: Sequence[dict], study_dir: str) -> List[str]:
             ax.semilogy(n, wet, "x", color=color, label=f"{arr}, E_b fit (saturated)")
         ax.semilogy(nn, sm.increment_modulus(arr, 4 * (1 - nn) / math.pi, 0.3, preload, load), "-", color=color, lw=1,
                     label=f"{arr}, analytical")
+        at_stress = at_study_stress(rows)
+        low = [r for r in sel if r not in at_stress]  # the points the power laws leave out
+        if low:
+            ax.semilogy([r["porosity"] for r in low], [r["analytical"] for r in low], "+", color=color, ms=8,
+                        label=f"{arr}, analytical at the point's lower stress")
         m, dm, k = laws[arr]
         if math.isfinite(m):
             ax.semilogy(nn, k * (1 - nn) ** m, ":", color=color, lw=1, label=f"{arr}, (1-n)^{m:.2f}±{dm:.2f}")
@@ -642,6 +720,10 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("-preload", type=float, default=2e-4,
                    help="compression: sigma_p/E_f the stack carries before -load (default 2e-4, the scene's: the "
                         "moduli are tangents about it, docs/compression.md; 0: secants from zero stress)")
+    p.add_argument("-strain_target", type=float, default=STRAIN_TARGET,
+                   help=f"compression: scale a point's -preload and -load down together where the analytical strain "
+                        f"under their sum would exceed this (default {STRAIN_TARGET:g}: only the n = 0.85 stacks at "
+                        "d = 9; 0: every point at -preload and -load)")
     p.add_argument("-compression", choices=("dry", "full", "both", "none"), default="dry",
                    help="dry: only the dry static run (-fluid none); full: the saturated run (which makes its own "
                         "dry and permeability pre-runs); both; none (default dry)")
