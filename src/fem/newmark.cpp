@@ -352,11 +352,12 @@ class CentralDifferenceIntegrator : public TimeIntegrator {
     // (fem/upper_block_product.h: the same sums, 3.4x faster than MatMult here); -fem_explicit_fused
     // false keeps PETSc's MatMult and a separate pass (the same numbers).
     char type[64] = MATSBAIJ;
-    PetscBool fused = PETSC_TRUE;
+    PetscBool fused = PETSC_TRUE, simd = PETSC_TRUE;
     PetscCall(PetscOptionsGetString(nullptr, nullptr, "-fem_explicit_mat_type", type, sizeof(type), nullptr));
     PetscCall(PetscOptionsGetBool(nullptr, nullptr, "-fem_explicit_fused", &fused, nullptr));
+    PetscCall(PetscOptionsGetBool(nullptr, nullptr, "-fem_explicit_simd", &simd, nullptr));
     PetscCall(MatConvert(solid_.Stiffness(), type, MAT_INITIAL_MATRIX, &K_));
-    if (fused) PetscCall(product_.Setup(K_, &fused_));
+    if (fused) PetscCall(product_.Setup(K_, simd, &fused_));
     PetscCall(solid_.CreateVector(&inv_mass_));
     PetscCall(VecCopy(solid_.LumpedMass(), inv_mass_));
     PetscCall(VecReciprocal(inv_mass_));

@@ -2,7 +2,7 @@
 
 namespace lbfe::fem {
 
-PetscErrorCode UpperBlockProduct::Setup(Mat A, bool *usable) {
+PetscErrorCode UpperBlockProduct::Setup(Mat A, bool simd, bool *usable) {
   PetscBool seq;
   PetscInt bs, n;
   PetscBool done;
@@ -20,6 +20,10 @@ PetscErrorCode UpperBlockProduct::Setup(Mat A, bool *usable) {
   PetscCall(MatSeqSBAIJGetArray(A, &v_));
   A_ = A;
   mbs_ = n;
+#if defined(__x86_64__) && !defined(PETSC_USE_COMPLEX) && defined(PETSC_USE_REAL_DOUBLE)
+  avx2_ = simd && __builtin_cpu_supports("avx2");
+#endif
+  if (avx2_) pad_.assign(4 * (size_t)mbs_, 0.0);
   *usable = true;
   PetscFunctionReturn(0);
 }
@@ -35,6 +39,8 @@ PetscErrorCode UpperBlockProduct::Release() {
   v_ = nullptr;
   ai_ = aj_ = nullptr;
   mbs_ = 0;
+  avx2_ = false;
+  pad_.clear();
   PetscFunctionReturn(0);
 }
 
