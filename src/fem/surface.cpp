@@ -111,6 +111,12 @@ PetscErrorCode SolidSurface::Build(ElasticSolid &solid) {
   }
   u_.assign(X_.size(), 0.0);
   v_.assign(X_.size(), 0.0);
+  // On one rank every dof is owned: Update copies through the index list (the scatter's PetscSF
+  // packing cost more than the copy itself in the demo's profile).
+  PetscMPIInt size;
+  PetscCallMPI(MPI_Comm_size(comm_, &size));
+  direct_.clear();
+  if (size == 1) direct_ = dofs;
   IS from;
   PetscCall(ISCreateGeneral(PETSC_COMM_SELF, (PetscInt)dofs.size(), dofs.data(), PETSC_COPY_VALUES, &from));
   PetscCall(VecCreateSeq(PETSC_COMM_SELF, (PetscInt)dofs.size(), &local_));
@@ -167,6 +173,15 @@ PetscErrorCode SolidSurface::Update(Vec u, Vec v) {
   if (!v) std::fill(v_.begin(), v_.end(), 0.0);
   for (int k = 0; k < (v ? 2 : 1); ++k) {
     const PetscScalar *a;
+    if (!direct_.empty()) {
+      PetscInt rstart;
+      PetscCall(VecGetOwnershipRange(src[k], &rstart, nullptr));
+      PetscCall(VecGetArrayRead(src[k], &a));
+      double *out = dst[k]->data();
+      for (size_t i = 0; i < direct_.size(); ++i) out[i] = PetscRealPart(a[direct_[i] - rstart]);
+      PetscCall(VecRestoreArrayRead(src[k], &a));
+      continue;
+    }
     PetscCall(VecScatterBegin(gather_, src[k], local_, INSERT_VALUES, SCATTER_FORWARD));
     PetscCall(VecScatterEnd(gather_, src[k], local_, INSERT_VALUES, SCATTER_FORWARD));
     PetscCall(VecGetArrayRead(local_, &a));
@@ -185,8 +200,12 @@ PetscErrorCode SolidSurface::AddNodalForces(const std::vector<PetscInt> &ids, co
   for (PetscInt g : ids)
     PetscCheck(g >= 0 && g < n, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
                "AddNodalForces: vertex id %" PetscInt_FMT " outside 0 .. %" PetscInt_FMT, g, n - 1);
+#if defined(PETSC_USE_COMPLEX) || !defined(PETSC_USE_REAL_DOUBLE)
   std::vector<PetscScalar> vals(forces.begin(), forces.end());
   PetscCall(VecSetValuesBlocked(solid_->ExternalForce(), (PetscInt)ids.size(), ids.data(), vals.data(), ADD_VALUES));
+#else  // PetscScalar is double: no copy
+  PetscCall(VecSetValuesBlocked(solid_->ExternalForce(), (PetscInt)ids.size(), ids.data(), forces.data(), ADD_VALUES));
+#endif
   PetscFunctionReturn(0);
 }
 

@@ -95,8 +95,9 @@ class SolidSurface {
   std::vector<SurfaceTriangle> triangles_;
   std::vector<PetscInt> vertices_;
   std::vector<double> X_, u_, v_;
-  VecScatter gather_ = nullptr;  // global displacement-layout Vec -> Vertices() (3 per vertex)
-  Vec local_ = nullptr;          // sequential buffer for the scatter
+  VecScatter gather_ = nullptr;   // global displacement-layout Vec -> Vertices() (3 per vertex)
+  Vec local_ = nullptr;           // sequential buffer for the scatter
+  std::vector<PetscInt> direct_;  // one rank: the global dofs of Vertices() (3 each), read directly
 };
 
 }  // namespace lbfe::fem
