@@ -21,6 +21,14 @@
 #include <immintrin.h>
 #endif
 
+// The loops must not fuse a multiply and an add into one FMA (-march=native, LBFE_NATIVE): the
+// sums would round differently from PETSc's.
+#if defined(__GNUC__) && !defined(__clang__)
+#define LBFE_NO_FMA_CONTRACT __attribute__((optimize("fp-contract=off")))
+#else
+#define LBFE_NO_FMA_CONTRACT
+#endif
+
 namespace lbfe::fem {
 
 class UpperBlockProduct {
@@ -49,7 +57,7 @@ class UpperBlockProduct {
   }
 
   template <class RowDone>
-  void ApplyScalar(const PetscScalar *__restrict x, PetscScalar *z, RowDone &&row_done) const {
+  LBFE_NO_FMA_CONTRACT void ApplyScalar(const PetscScalar *__restrict x, PetscScalar *z, RowDone &&row_done) const {
     std::memset(z, 0, sizeof(PetscScalar) * 3 * mbs_);
     const MatScalar *__restrict v = v_;
     for (PetscInt i = 0; i < mbs_; ++i) {
@@ -87,7 +95,8 @@ class UpperBlockProduct {
   // the third product (hadd), give A_ij^T x_i. z_j accumulates in a buffer of 4 per block row
   // (full-width loads and stores, the 4th lane unused).
   template <class RowDone>
-  __attribute__((target("avx2"))) void ApplyAvx2(const PetscScalar *__restrict x, PetscScalar *z, RowDone &&row_done) {
+  __attribute__((target("avx2"))) LBFE_NO_FMA_CONTRACT void ApplyAvx2(const PetscScalar *__restrict x, PetscScalar *z,
+                                                                      RowDone &&row_done) {
     PetscScalar *__restrict zb = pad_.data();
     std::memset(zb, 0, sizeof(PetscScalar) * 4 * mbs_);
     const MatScalar *__restrict v = v_;
