@@ -475,6 +475,7 @@ PetscErrorCode ElasticSolid::AddDirichlet(PetscInt face_tag, const std::array<bo
   for (PetscInt i = rstart; i < rend; ++i)
     if (PetscRealPart(m[i - rstart]) != 0) constrained_.push_back(i);
   PetscCall(VecRestoreArrayRead(mask_, &m));
+  omega_cache_.set = false;  // a new Dirichlet set (on every rank: collective)
   PetscFunctionReturn(0);
 }
 
@@ -567,6 +568,21 @@ PetscErrorCode ElasticSolid::SetConstrained(Vec v, Vec prescribed) const {
 PetscErrorCode ElasticSolid::ZeroConstrained(Vec v) const {
   PetscFunctionBeginUser;
   PetscCall(SetConstrained(v, nullptr));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticSolid::CachedMaxFrequency(PetscReal *omega, bool *valid) const {
+  PetscFunctionBeginUser;
+  // The same on every rank: AddDirichlet (collective) clears it.
+  *valid = omega_cache_.set;
+  if (*valid) *omega = omega_cache_.omega;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticSolid::SetCachedMaxFrequency(PetscReal omega) const {
+  PetscFunctionBeginUser;
+  omega_cache_.omega = omega;
+  omega_cache_.set = true;
   PetscFunctionReturn(0);
 }
 

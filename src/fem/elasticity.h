@@ -116,6 +116,12 @@ class ElasticSolid {
   PetscInt NumLocalCells() const { return ncells_; }
   PetscInt NumGlobalDofs() const { return nglobal_; }
 
+  // EstimateMaxFrequency's last result, kept until the next AddDirichlet (K and the lumped mass are
+  // fixed from Setup on): a scene that asks for it before every integrator it builds runs the power
+  // iteration once. *valid = false when there is none.
+  PetscErrorCode CachedMaxFrequency(PetscReal *omega, bool *valid) const;
+  PetscErrorCode SetCachedMaxFrequency(PetscReal omega) const;
+
   // Mesh tables, local cell c: global vertex ids (the 4 corners, also for P2), local-vector
   // offsets, body index.
   const PetscInt *CellVertices(PetscInt c) const { return &cell_vertex_[4 * c]; }
@@ -178,6 +184,11 @@ class ElasticSolid {
   Vec local_ = nullptr;
   KSP static_ksp_ = nullptr;
   std::vector<PetscInt> constrained_;
+  struct FrequencyCache {
+    PetscReal omega = 0;
+    bool set = false;
+  };
+  mutable FrequencyCache omega_cache_;
 };
 
 }  // namespace lbfe::fem

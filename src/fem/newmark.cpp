@@ -573,7 +573,10 @@ PetscErrorCode RandomFreeStart(const ElasticSolid &solid, unsigned long seed, Ve
 PetscErrorCode EstimateMaxFrequency(const ElasticSolid &solid, PetscReal *omega_max) {
   Vec x, y, isqrt;
   PetscReal lambda = 0;
+  bool cached;
   PetscFunctionBeginUser;
+  PetscCall(solid.CachedMaxFrequency(omega_max, &cached));
+  if (cached) PetscFunctionReturn(0);
   PetscCall(solid.CreateVector(&x));
   PetscCall(solid.CreateVector(&y));
   PetscCall(solid.CreateVector(&isqrt));
@@ -596,6 +599,7 @@ PetscErrorCode EstimateMaxFrequency(const ElasticSolid &solid, PetscReal *omega_
     if (done) break;
   }
   *omega_max = std::sqrt(lambda);
+  PetscCall(solid.SetCachedMaxFrequency(*omega_max));
   PetscCall(VecDestroy(&x));
   PetscCall(VecDestroy(&y));
   PetscCall(VecDestroy(&isqrt));

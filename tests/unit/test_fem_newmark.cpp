@@ -675,3 +675,26 @@ TEST(FemCentralDifference, StepIsTheSchemeOnEveryDof) {
   EXPECT_EQ(left, 0.0) << "the step consumed the external force";
   for (Vec *x : {&F, &ext, &u0, &v0, &a0, &u1, &vt, &v1, &a1, &g}) VecDestroy(x);
 }
+
+// EstimateMaxFrequency runs its power iteration once per Dirichlet set: asked again it returns the
+// same value a fresh solid computes (bit for bit), and a new AddDirichlet gives the value a solid
+// built with both conditions computes, not the stale one.
+TEST(FemCentralDifference, MaxFrequencyIsKeptUntilTheDirichletSetChanges) {
+  ElasticSolid a, b, c;
+  Build(&a);
+  Build(&b);
+  Build(&c);
+  PetscReal wa1, wa2, wb;
+  ASSERT_EQ(lbfe::fem::EstimateMaxFrequency(a, &wa1), 0);
+  ASSERT_EQ(lbfe::fem::EstimateMaxFrequency(a, &wa2), 0);
+  ASSERT_EQ(lbfe::fem::EstimateMaxFrequency(b, &wb), 0);
+  EXPECT_GT(wa1, 0);
+  EXPECT_EQ(wa1, wa2);
+  EXPECT_EQ(wa1, wb);
+  ASSERT_EQ(a.AddDirichlet(22, {true, true, true}), 0);
+  ASSERT_EQ(c.AddDirichlet(22, {true, true, true}), 0);
+  PetscReal wa3, wc;
+  ASSERT_EQ(lbfe::fem::EstimateMaxFrequency(a, &wa3), 0);
+  ASSERT_EQ(lbfe::fem::EstimateMaxFrequency(c, &wc), 0);
+  EXPECT_EQ(wa3, wc) << "after AddDirichlet the estimate is that of the new set";
+}
