@@ -29,6 +29,9 @@ PetscErrorCode SourceTopology(const fem::SolidSurface &surface, const MeshPlacem
   }
   out->vertex.resize(keep.size());
   for (size_t i = 0; i < keep.size(); ++i) out->vertex[i] = ids[keep[i]];
+  // A new number for every topology worked out (unique in the process: SourceSurface::topology).
+  static uint64_t next_topology = 0;
+  out->topology = ++next_topology;
   PetscFunctionReturn(0);
 }
 

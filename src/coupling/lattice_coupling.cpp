@@ -121,9 +121,13 @@ PetscErrorCode LatticeCoupling::SetLinks(bool relist) {
     PetscCall(fluid_->SetMovingLinks(fluid_links_));
     links_stale_ = false;
   }
-  transfer_.WallSpeeds(local_, &wall_speed_);
-  if (interpolated) transfer_.Fractions(&link_q_);
-  PetscCall(fluid_->SetMovingLinkWallSpeeds(wall_speed_, interpolated ? &link_q_ : nullptr));
+  // Into the fluid's arrays: c_b.u_b of every link, and q of the links whose crossing the lattice
+  // computed again since the fluid took them (the fluid holds the others' already).
+  PetscCheck(fluid_->MovingLinkCount() == transfer_.Size(), PETSC_COMM_SELF, PETSC_ERR_PLIB,
+             "the fluid holds %zu moving links for %zu links", fluid_->MovingLinkCount(), transfer_.Size());
+  transfer_.WallSpeeds(local_, fluid_->MovingLinkWallSpeedData());
+  transfer_.TakeChanged(&changed_copies_, &link_q_);
+  if (interpolated) PetscCall(fluid_->SetMovingLinkFractions(changed_copies_, link_q_));
   PetscFunctionReturn(0);
 }
 

@@ -140,9 +140,10 @@ class LatticeCoupling {
   TriangleSurface local_;
   std::vector<Vec3> vertex_force_;  // accumulated impulse per local vertex
   LinkTransfer transfer_;           // the links' compact copies for the per-step transfer
-  // Per-step buffers, kept so that a step allocates nothing: c_b.u_b per link, the links as the
-  // fluid takes them.
-  std::vector<double> wall_speed_, link_q_;
+  // Per-step buffers, kept so that a step allocates nothing: the links whose q changed and their q,
+  // the links as the fluid takes them.
+  std::vector<int32_t> changed_copies_;
+  std::vector<double> link_q_;
   std::vector<lbm::CutLink> fluid_links_;
   // Link list changes since the fluid took the whole list: SurfaceLattice::LinkListChanged of every
   // lattice update since.

@@ -48,6 +48,7 @@ PetscErrorCode SurfaceExchange::Setup(MPI_Comm comm, const LatticeBox &box, Pets
   sent_idx_.clear();
   sent_body_.clear();
   sent_vertex_.clear();
+  sent_topology_ = 0;
   sent_.assign(size_, SentBlock{});
   reach_.assign(size_, {});
   received_block_.assign(size_, ReceivedBlock{});
@@ -112,7 +113,9 @@ PetscErrorCode SurfaceExchange::IndexSource(const SourceSurface &mine, bool *con
              mine.x.size(), mine.v.size());
   PetscCheck(mine.body.size() == nt, PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ,
              "SourceSurface: %zu triangles but %zu body ids (one per triangle)", nt, mine.body.size());
-  *connectivity_changed = mine.tri != sent_tri_ || mine.vertex != sent_vertex_ || mine.body != sent_body_;
+  const bool known = mine.topology != 0 && mine.topology == sent_topology_;
+  *connectivity_changed = !known && (mine.tri != sent_tri_ || mine.vertex != sent_vertex_ || mine.body != sent_body_);
+  sent_topology_ = mine.topology;
   if (*connectivity_changed) {
     sent_idx_.resize(nt);
     for (size_t t = 0; t < nt; ++t)

@@ -44,6 +44,9 @@ struct SourceSurface {
   // Per entry of `vertex`: its index in the source's own arrays, kept by the builder
   // (SourceFromSolid) so that a fixed topology is worked out once.
   std::vector<size_t> origin;
+  // A number that changes whenever tri, body or vertex change (TriangleSurface::topology), so that
+  // Route need not compare them; 0 (surfaces built by hand): unknown, compare.
+  uint64_t topology = 0;
 };
 
 class SurfaceExchange {
@@ -99,6 +102,7 @@ class SurfaceExchange {
   // last sent to each rank.
   std::vector<std::array<PetscInt, 3>> sent_tri_, sent_idx_;
   std::vector<PetscInt> sent_body_, sent_vertex_;
+  uint64_t sent_topology_ = 0;  // SourceSurface::topology of sent_tri_ (0: unknown)
   std::vector<SentBlock> sent_;
   std::vector<std::vector<PetscInt>> reach_;  // scratch: this Route's triangles per rank
   std::vector<char> reach_kind_;              // scratch: none, some or all of them per rank

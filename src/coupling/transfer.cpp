@@ -61,6 +61,7 @@ void LinkTransfer::Assign(const std::vector<CutLink> &links) {
   w_.resize(n);
   q_.resize(n);
   copy_.resize(n);
+  changed_.clear();
   for (size_t l = 0; l < n; ++l) {
     const int32_t k = count_[links[l].tri]++;
     link_[k] = static_cast<int32_t>(l);
@@ -86,6 +87,7 @@ bool LinkTransfer::AssignInOrder(const std::vector<CutLink> &links, const std::v
   }
   link_ = order;
   copy_ = std::move(copy);
+  changed_.clear();
   tri_.resize(n);
   dir_.resize(n);
   w_.resize(n);
@@ -107,7 +109,15 @@ void LinkTransfer::Update(const std::vector<CutLink> &links, const std::vector<P
     dir_[k] = static_cast<uint8_t>(links[l].dir);
     w_[k] = links[l].w;
     q_[k] = links[l].q;
+    changed_.push_back(k);
   }
+}
+
+void LinkTransfer::TakeChanged(std::vector<int32_t> *copies, std::vector<double> *q) {
+  q->resize(changed_.size());
+  for (size_t m = 0; m < changed_.size(); ++m) (*q)[m] = q_[changed_[m]];
+  std::swap(*copies, changed_);
+  changed_.clear();
 }
 
 namespace {
@@ -124,7 +134,11 @@ const DoubleVelocities kC;
 
 void LinkTransfer::WallSpeeds(const TriangleSurface &s, std::vector<double> *c_dot_u) const {
   c_dot_u->resize(dir_.size());
-  double *__restrict out = c_dot_u->data();
+  WallSpeeds(s, c_dot_u->data());
+}
+
+void LinkTransfer::WallSpeeds(const TriangleSurface &s, double *c_dot_u) const {
+  double *__restrict out = c_dot_u;
   const size_t n = dir_.size();
   for (size_t k = 0; k < n;) {
     // One triangle's links: its vertex velocities once (locals: the stores to `out` cannot alias them).

@@ -72,6 +72,8 @@ class LinkTransfer {
   // c_b . u_b per link in Order(), u_b = sum_j xi_j v_j (SurfaceVelocity) on the surface `s` the
   // links index.
   void WallSpeeds(const TriangleSurface &s, std::vector<double> *c_dot_u) const;
+  // The same into c_dot_u[0 .. Size()) (the fluid's own array: LatticeFluid::MovingLinkWallSpeedData).
+  void WallSpeeds(const TriangleSurface &s, double *c_dot_u) const;
   // Each link's force (s_b - offset[b]) c_b, momentum[k] for the k-th link of Order(), spread as
   // SpreadLinkForces does, added to vertex_force (sized to the surface's vertices) and to *total.
   void SpreadMomenta(const TriangleSurface &s, const std::vector<double> &momentum, const double offset[kQ],
@@ -83,6 +85,10 @@ class LinkTransfer {
                              Vec3 *total) const;
   // The crossing fraction q of each link, in Order().
   void Fractions(std::vector<double> *q) const { *q = q_; }
+  // The copies the Update calls since the last Assign or TakeChanged wrote (positions in Order(),
+  // ascending within each Update) and their q: all that changed of Fractions() since; then forgets
+  // them.
+  void TakeChanged(std::vector<int32_t> *copies, std::vector<double> *q);
 
  private:
   // Per copy k (grouped by triangle): the link it copies, its triangle, direction and weights; and
@@ -92,7 +98,8 @@ class LinkTransfer {
   std::vector<Vec3> w_;
   std::vector<double> q_;
   std::vector<int32_t> copy_;
-  std::vector<int32_t> count_;  // Assign's counting sort
+  std::vector<int32_t> count_;    // Assign's counting sort
+  std::vector<int32_t> changed_;  // TakeChanged
 };
 
 // Largest vertex displacement between two positions of the same vertices (collective max). Errors

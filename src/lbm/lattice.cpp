@@ -764,6 +764,20 @@ PetscErrorCode LatticeFluid::SetMovingLinkWallSpeeds(const std::vector<double> &
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode LatticeFluid::SetMovingLinkFractions(const std::vector<std::int32_t> &which,
+                                                    const std::vector<double> &q) {
+  PetscFunctionBeginUser;
+  PetscCheck(which.size() == q.size(), PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ,
+             "SetMovingLinkFractions: %zu links but %zu fractions", which.size(), q.size());
+  for (std::size_t m = 0; m < which.size(); ++m) {
+    PetscCheck(which[m] >= 0 && (std::size_t)which[m] < moving_.size(), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
+               "SetMovingLinkFractions: link %d of %zu; call SetMovingLinks when the links change", (int)which[m],
+               moving_.size());
+    moving_q_[which[m]] = q[m];
+  }
+  PetscFunctionReturn(0);
+}
+
 std::vector<std::array<double, 3>> LatticeFluid::MovingLinkForces() const {
   std::vector<std::array<double, 3>> f(moving_.size());
   for (std::size_t m = 0; m < moving_.size(); ++m) {

@@ -146,6 +146,13 @@ class LatticeFluid {
   // c_b·u_b (lattice units).
   // `q` (interpolated boundary only; null: keep them): new crossing fractions, same order.
   PetscErrorCode SetMovingLinkWallSpeeds(const std::vector<double> &c_dot_u, const std::vector<double> *q = nullptr);
+  // The same without the copy: the c_b·u_b of the MovingLinkCount() links of the last SetMovingLinks
+  // (same order), written in place between steps.
+  std::size_t MovingLinkCount() const { return moving_.size(); }
+  double *MovingLinkWallSpeedData() { return moving_cu_.data(); }
+  // Interpolated boundary: new crossing fractions for some of those links only, q[m] for link
+  // which[m] (the others keep theirs).
+  PetscErrorCode SetMovingLinkFractions(const std::vector<std::int32_t> &which, const std::vector<double> &q);
   // Momentum each moving link gave the solid during the last Step(), in SetMovingLinks order: the
   // force is F_b = s_b c_b, s_b = 2 f_b* − 2 w_b ρ₀ (c_b·u_b)/c_s² (one scalar per link).
   const std::vector<double> &MovingLinkMomenta() const { return moving_momentum_; }
