@@ -57,6 +57,25 @@ void ImpulseRelease::Release(const std::vector<PetscInt> &gid, std::vector<Vec3>
   shares_.resize(kept);
 }
 
+void ImpulseRelease::TakeLeaving(const std::vector<PetscInt> &gid, std::vector<std::pair<PetscInt, Vec3>> *leaving) {
+  leaving->clear();
+  size_t kept = 0;
+  for (const Share &share : shares_) {
+    if (std::binary_search(gid.begin(), gid.end(), share.gid)) {
+      shares_[kept++] = share;
+      continue;
+    }
+    Vec3 rest;
+    for (int a = 0; a < 3; ++a) {
+      rest[a] = share.rate[a] * (double)share.left;
+      released_[a] += rest[a];
+      paid_on_leaving_[a] += rest[a];
+    }
+    leaving->push_back({share.gid, rest});
+  }
+  shares_.resize(kept);
+}
+
 Vec3 ImpulseRelease::Pending() const {
   Vec3 p{0, 0, 0};
   for (const Share &share : shares_)
@@ -70,20 +89,22 @@ void ImpulseRelease::Save(std::vector<double> *out) const {
     out->insert(out->end(), {(double)s.gid, s.rate[0], s.rate[1], s.rate[2], (double)s.left});
   out->insert(out->end(), deposited_.begin(), deposited_.end());
   out->insert(out->end(), released_.begin(), released_.end());
+  out->insert(out->end(), paid_on_leaving_.begin(), paid_on_leaving_.end());
 }
 
 bool ImpulseRelease::Restore(const std::vector<double> &in, size_t *pos) {
   size_t p = *pos;
   if (p >= in.size()) return false;
   const size_t n = (size_t)in[p++];
-  if (in.size() < p + 5 * n + 6) return false;
+  if (in.size() < p + 5 * n + 9) return false;
   shares_.resize(n);
   for (Share &s : shares_) {
     s = {(PetscInt)in[p], {in[p + 1], in[p + 2], in[p + 3]}, (PetscInt)in[p + 4]};
     p += 5;
   }
-  for (int a = 0; a < 3; ++a) deposited_[a] = in[p + a], released_[a] = in[p + 3 + a];
-  *pos = p + 6;
+  for (int a = 0; a < 3; ++a)
+    deposited_[a] = in[p + a], released_[a] = in[p + 3 + a], paid_on_leaving_[a] = in[p + 6 + a];
+  *pos = p + 9;
   return true;
 }
 

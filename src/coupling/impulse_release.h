@@ -11,12 +11,15 @@
 // up to rounding) and the torque too (each share goes to the vertices the impulse was spread on);
 // the release lags the crossing by half its length.
 // Kept per global vertex id, on the lattice rank that covered or uncovered the node. A vertex that
-// leaves this rank's surface region while a share of it is pending keeps it until it comes back
-// (released() then lags deposited(); on one rank the region is the whole surface).
+// leaves this rank's surface region while a share of it is pending has the rest of that share paid
+// at once, to the rank the vertex came from (TakeLeaving, LatticeCoupling::Move): a shorter release
+// for it, but no momentum stays behind on a rank that no longer holds the vertex (on one rank the
+// region is the whole surface and no vertex leaves).
 #pragma once
 
 #include <petscsys.h>
 
+#include <utility>
 #include <vector>
 
 #include "core/options.h"
@@ -46,9 +49,15 @@ class ImpulseRelease {
   // One LB step's shares onto vertex_force (local vertices with the global ids gid, ascending);
   // their sum is added to *total.
   void Release(const std::vector<PetscInt> &gid, std::vector<Vec3> *vertex_force, Vec3 *total);
+  // After the local surface changed (gid: its vertices' global ids, ascending): the shares of the
+  // vertices no longer in it are paid out whole, as (global id, the rest of the share) in *leaving,
+  // for the caller to send to the vertex's source rank; counted as released and in PaidOnLeaving.
+  void TakeLeaving(const std::vector<PetscInt> &gid, std::vector<std::pair<PetscInt, Vec3>> *leaving);
   // This rank's sums since Setup: deposited, released, still pending (deposited = released + pending).
   const Vec3 &Deposited() const { return deposited_; }
   const Vec3 &Released() const { return released_; }
+  // The part of Released() that TakeLeaving paid.
+  const Vec3 &PaidOnLeaving() const { return paid_on_leaving_; }
   Vec3 Pending() const;
   // Checkpoint (LatticeCoupling::SaveState): the pending shares and the sums, flattened; Restore
   // reads them from in[*pos] on and advances *pos (false: malformed, nothing restored).
@@ -63,7 +72,7 @@ class ImpulseRelease {
   };
   ImpulseReleaseParameters params_;
   std::vector<Share> shares_;
-  Vec3 deposited_{0, 0, 0}, released_{0, 0, 0};
+  Vec3 deposited_{0, 0, 0}, released_{0, 0, 0}, paid_on_leaving_{0, 0, 0};
 };
 
 // The impulses of covered or uncovered nodes: spread on their vertices and added to *total now, or,

@@ -149,6 +149,7 @@ PetscErrorCode LatticeCoupling::Start(const SourceSurface &mine) {
   vertex_force_.assign(local_.x.size(), Vec3{0, 0, 0});
   total_ = {0, 0, 0};
   collected_steps_ = 0;
+  leaving_.clear();
   previous_ids_ = mine.vertex;
   previous_x_ = mine.x;
   counters_.received_triangles = exchange_.ReceivedTriangles();
@@ -195,7 +196,10 @@ PetscErrorCode LatticeCoupling::ReturnForces(std::vector<PetscInt> *ids, std::ve
   for (auto &f : vertex_force_)
     for (int a = 0; a < 3; ++a) f[a] *= inv;
   const double w0 = exchange_.WaitSeconds();
-  PetscCall(exchange_.ReturnForces(vertex_force_, ids, forces));
+  for (RemoteForce &e : leaving_)
+    for (int a = 0; a < 3; ++a) e.force[a] *= inv;
+  PetscCall(exchange_.ReturnForces(vertex_force_, ids, forces, &leaving_));
+  leaving_.clear();
   MoveToWait(CouplingStage::ReturnForces, exchange_.WaitSeconds() - w0);
   std::fill(vertex_force_.begin(), vertex_force_.end(), Vec3{0, 0, 0});
   total_ = {0, 0, 0};
@@ -235,6 +239,20 @@ PetscErrorCode LatticeCoupling::RouteSurface(const SourceSurface &mine) {
   PetscCall(exchange_.Route(mine, false, &local_));
   counters_.received_triangles = exchange_.ReceivedTriangles();
   MoveToWait(CouplingStage::Route, exchange_.WaitSeconds() - w0);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode LatticeCoupling::PayLeavingShares() {
+  PetscFunctionBeginUser;
+  std::vector<std::pair<PetscInt, Vec3>> leaving;
+  release_.TakeLeaving(exchange_.LocalVertexIds(), &leaving);
+  for (const auto &[gid, impulse] : leaving) {
+    const PetscMPIInt source = exchange_.PreviousSource(gid);
+    PetscCheck(source >= 0, PETSC_COMM_SELF, PETSC_ERR_PLIB,
+               "impulse release: vertex %" PetscInt_FMT " left this rank's surface but was not in it before", gid);
+    leaving_.push_back({gid, source, impulse});
+    for (int a = 0; a < 3; ++a) total_[a] += impulse[a];
+  }
   PetscFunctionReturn(0);
 }
 
@@ -309,8 +327,10 @@ PetscErrorCode LatticeCoupling::Move(const SourceSurface &mine) {
   PetscCall(CheckMotion(mine, &any_new));
   // 2. The triangles near each rank, re-flagged locally (unless nothing moved: then the same
   // triangles arrive in the same order, and only their velocities are new).
+  const uint64_t topology = local_.topology;
   PetscCall(RouteSurface(mine));
   vertex_force_.assign(local_.x.size(), Vec3{0, 0, 0});
+  if (release_.Enabled() && local_.topology != topology) PetscCall(PayLeavingShares());
   if (counters_.max_motion == 0) {
     counters_.covered = counters_.uncovered = 0;
     PetscCall(SetLinks(false));
@@ -347,13 +367,35 @@ void LatticeCoupling::SaveState(std::vector<double> *out) const {
   for (const Vec3 &f : vertex_force_) out->insert(out->end(), f.begin(), f.end());
   out->insert(out->end(), total_.begin(), total_.end());
   out->push_back((double)collected_steps_);
-  if (release_.Enabled()) release_.Save(out);
+  if (release_.Enabled()) {
+    release_.Save(out);
+    SaveLeaving(out);
+  }
   const auto &order = transfer_.Order();
   out->push_back((double)order.size());
   out->insert(out->end(), order.begin(), order.end());
   std::vector<double> kept;
   lattice_.SaveKept(&kept);
   out->insert(out->end(), kept.begin(), kept.end());
+}
+
+void LatticeCoupling::SaveLeaving(std::vector<double> *out) const {
+  out->push_back((double)leaving_.size());
+  for (const RemoteForce &e : leaving_)
+    out->insert(out->end(), {(double)e.gid, (double)e.rank, e.force[0], e.force[1], e.force[2]});
+}
+
+bool LatticeCoupling::RestoreLeaving(const std::vector<double> &in, size_t *pos) {
+  if (*pos >= in.size()) return false;
+  const size_t n = (size_t)in[*pos];
+  if (in.size() < *pos + 1 + 5 * n) return false;
+  leaving_.resize(n);
+  for (size_t m = 0; m < n; ++m) {
+    const double *e = &in[*pos + 1 + 5 * m];
+    leaving_[m] = {(PetscInt)e[0], (PetscMPIInt)e[1], {e[2], e[3], e[4]}};
+  }
+  *pos += 1 + 5 * n;
+  return true;
 }
 
 namespace {
@@ -391,7 +433,8 @@ PetscErrorCode LatticeCoupling::RestoreState(const SourceSurface &mine, const st
     for (int a = 0; a < 3; ++a) total_[a] = in[pos + a];
     collected_steps_ = (PetscInt)in[pos + 3];
     pos += 4;
-    if (release_.Enabled() && !release_.Restore(in, &pos)) pos = in.size();  // malformed: not restored
+    if (release_.Enabled() && !(release_.Restore(in, &pos) && RestoreLeaving(in, &pos)))
+      pos = in.size();  // malformed: not restored
     const size_t n = pos < in.size() ? (size_t)in[pos] : 0;
     same = pos + 1 + n <= in.size();
     if (same) {

@@ -132,6 +132,12 @@ class LatticeCoupling {
   PetscErrorCode RouteSurface(const SourceSurface &mine);
   PetscErrorCode CoverFlipped();
   PetscErrorCode UncoverFlipped();
+  // After a Route that changed the local surface: the release's shares of the vertices that left
+  // it, paid whole into leaving_ (to the ranks the vertices came from) and total_.
+  PetscErrorCode PayLeavingShares();
+  // SaveState's and RestoreState's part for leaving_.
+  void SaveLeaving(std::vector<double> *out) const;
+  bool RestoreLeaving(const std::vector<double> &in, size_t *pos);
 
   lbm::LatticeFluid *fluid_ = nullptr;
   CouplingParameters params_;
@@ -153,8 +159,9 @@ class LatticeCoupling {
   std::vector<PetscInt> previous_ids_;  // source-side positions at the last Move (motion check)
   std::vector<Vec3> previous_x_;
   CouplingCounters counters_;
-  CouplingSeconds seconds_{};  // this rank; Place, Classify and Links are the lattice's own
-  ImpulseRelease release_;     // the covered/uncovered nodes' momentum, when released over a crossing
+  CouplingSeconds seconds_{};         // this rank; Place, Classify and Links are the lattice's own
+  ImpulseRelease release_;            // the covered/uncovered nodes' momentum, when released over a crossing
+  std::vector<RemoteForce> leaving_;  // shares paid on leaving, for the next ReturnForces
 };
 
 }  // namespace lbfe::coupling

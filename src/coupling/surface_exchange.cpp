@@ -381,6 +381,8 @@ PetscErrorCode SurfaceExchange::Merge(TriangleSurface *local) {
     if (r > 0) short_displ[r] = short_displ[r - 1] + static_cast<size_t>(short_count_[r - 1]);
   }
   const size_t n = copies.size();
+  previous_gid_.swap(local_gid_);
+  previous_source_.swap(local_source_);
   local_gid_.resize(n);
   local_source_.resize(n);
   short_offset_.resize(n);
@@ -420,8 +422,13 @@ PetscErrorCode SurfaceExchange::Merge(TriangleSurface *local) {
   PetscFunctionReturn(0);
 }
 
+PetscMPIInt SurfaceExchange::PreviousSource(PetscInt gid) const {
+  auto it = std::lower_bound(previous_gid_.begin(), previous_gid_.end(), gid);
+  return it != previous_gid_.end() && *it == gid ? previous_source_[it - previous_gid_.begin()] : -1;
+}
+
 PetscErrorCode SurfaceExchange::ReturnForces(const std::vector<Vec3> &force, std::vector<PetscInt> *ids,
-                                             std::vector<Vec3> *forces) {
+                                             std::vector<Vec3> *forces, const std::vector<RemoteForce> *extra) {
   PetscFunctionBeginUser;
   PetscCheck(!regions_.empty(), PETSC_COMM_SELF, PETSC_ERR_ORDER, "SurfaceExchange::ReturnForces called before Setup");
   PetscCheck(force.size() == local_gid_.size(), PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ,
@@ -430,6 +437,12 @@ PetscErrorCode SurfaceExchange::ReturnForces(const std::vector<Vec3> &force, std
   std::fill(send_count_.begin(), send_count_.end(), 0);
   for (size_t j = 0; j < force.size(); ++j)
     if (nonzero(force[j])) send_count_[local_source_[j]] += kForceDoubles;
+  if (extra)
+    for (const RemoteForce &e : *extra) {
+      PetscCheck(e.rank >= 0 && e.rank < size_, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
+                 "ReturnForces: a force for vertex %" PetscInt_FMT " to rank %d of %d", e.gid, (int)e.rank, (int)size_);
+      send_count_[e.rank] += kForceDoubles;
+    }
   // Packed in vertex order per destination.
   size_t total = 0;
   for (int r = 0; r < size_; ++r) {
@@ -444,6 +457,13 @@ PetscErrorCode SurfaceExchange::ReturnForces(const std::vector<Vec3> &force, std
     for (int a = 0; a < 3; ++a) out[1 + a] = force[j][a];
     cursor_[local_source_[j]] += kForceDoubles;
   }
+  if (extra)
+    for (const RemoteForce &e : *extra) {
+      double *out = send_flat_.data() + cursor_[e.rank];
+      out[0] = static_cast<double>(e.gid);
+      for (int a = 0; a < 3; ++a) out[1 + a] = e.force[a];
+      cursor_[e.rank] += kForceDoubles;
+    }
   PetscCall(Exchange());
   // Summed in rank order, then by id: the same order whatever the partition of the senders (a
   // stable sort by id keeps the arrival order among the copies of one id). The order is kept while

@@ -49,6 +49,13 @@ struct SourceSurface {
   uint64_t topology = 0;
 };
 
+// A force for a vertex this rank no longer holds, to the rank it came from (ReturnForces).
+struct RemoteForce {
+  PetscInt gid;
+  PetscMPIInt rank;
+  Vec3 force;
+};
+
 class SurfaceExchange {
  public:
   // `box` is this rank's part of the lattice, `halo` that of its SurfaceLattice. Forgets any earlier
@@ -60,9 +67,14 @@ class SurfaceExchange {
   PetscErrorCode Route(const SourceSurface &mine, bool whole_bodies, TriangleSurface *local);
   // Global id of each local vertex of the last Route.
   const std::vector<PetscInt> &LocalVertexIds() const { return local_gid_; }
-  // Collective. Sends force[j] of each local vertex j (non-zero ones) back to its source rank; on
-  // return, ids/forces are the sums that reached this rank, by global id (ascending).
-  PetscErrorCode ReturnForces(const std::vector<Vec3> &force, std::vector<PetscInt> *ids, std::vector<Vec3> *forces);
+  // The rank a vertex came from before the last change of the local surface (the return address it
+  // had then), -1 when it was not local then.
+  PetscMPIInt PreviousSource(PetscInt gid) const;
+  // Collective. Sends force[j] of each local vertex j (non-zero ones) back to its source rank, and
+  // each of `extra` (optional) to its rank; on return, ids/forces are the sums that reached this
+  // rank, by global id (ascending).
+  PetscErrorCode ReturnForces(const std::vector<Vec3> &force, std::vector<PetscInt> *ids, std::vector<Vec3> *forces,
+                              const std::vector<RemoteForce> *extra = nullptr);
   // Triangles received in the last Route (a measure of the exchange volume).
   PetscInt ReceivedTriangles() const { return received_; }
   // Seconds since Setup in the count all-to-all that opens every Route and ReturnForces: the first
@@ -113,6 +125,8 @@ class SurfaceExchange {
   std::vector<ReceivedBlock> received_block_;
   std::vector<PetscInt> local_gid_;
   std::vector<PetscMPIInt> local_source_;
+  std::vector<PetscInt> previous_gid_;  // local_gid_ and local_source_ before the last Merge
+  std::vector<PetscMPIInt> previous_source_;
   std::vector<size_t> short_offset_;
   std::vector<int> short_count_;  // the SHORT message size from each rank (0: empty block)
   std::vector<std::array<PetscInt, 3>> local_tri_;
