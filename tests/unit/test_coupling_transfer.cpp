@@ -87,7 +87,8 @@ TEST(CouplingTransfer, SpreadingConservesForceAndTorqueAcrossPeriodicImages) {
 TEST(CouplingTransfer, CompactLinkTransferMatchesTheCutLinks) {
   // LinkTransfer's wall speeds are c_b . u_b of LinkVelocities and its spread momenta are
   // SpreadLinkForces of (s_b - offset_b) c_b; after the surface moves, updating only the links the
-  // lattice re-evaluated gives what a full copy gives.
+  // lattice re-evaluated gives what a full copy gives, and a copy of q that takes only the changed
+  // ones (TakeChanged, as the fluid does) stays that of Fractions().
   TriangleSurface s;
   AppendIcosphere({10.3, 9.6, 10.2}, 6.2, 3, 0, &s);
   std::mt19937 gen(3);
@@ -99,6 +100,8 @@ TEST(CouplingTransfer, CompactLinkTransferMatchesTheCutLinks) {
   ASSERT_EQ(sl.Build(s), 0);
   LinkTransfer kept;
   kept.Assign(sl.Links());
+  std::vector<double> held;  // q as the fluid holds it
+  kept.Fractions(&held);
   double offset[kQ];
   for (int b = 0; b < kQ; ++b) offset[b] = 0.01 * b;
   size_t partial_updates = 0, reevaluated = 0;
@@ -108,12 +111,19 @@ TEST(CouplingTransfer, CompactLinkTransferMatchesTheCutLinks) {
       ASSERT_EQ(sl.Update(s, 1e-3), 0);
       if (sl.LinkListChanged()) {
         kept.Assign(sl.Links());
+        kept.Fractions(&held);
       } else {
         kept.Update(sl.Links(), sl.ReEvaluated());
         ++partial_updates;
         reevaluated += sl.ReEvaluated().size();
       }
     }
+    std::vector<int32_t> which;
+    std::vector<double> q_changed, q_all;
+    kept.TakeChanged(&which, &q_changed);
+    for (size_t m = 0; m < which.size(); ++m) held[which[m]] = q_changed[m];
+    kept.Fractions(&q_all);
+    EXPECT_EQ(held, q_all) << "step " << step;
     const auto &links = sl.Links();
     LinkTransfer fresh;
     fresh.Assign(links);
@@ -124,6 +134,9 @@ TEST(CouplingTransfer, CompactLinkTransferMatchesTheCutLinks) {
     kept.WallSpeeds(s, &cu);
     fresh.WallSpeeds(s, &cu_fresh);
     ASSERT_EQ(cu.size(), links.size());
+    std::vector<double> cu_in_place(links.size());
+    kept.WallSpeeds(s, cu_in_place.data());
+    EXPECT_EQ(cu_in_place, cu);
     // Both transfers list every link once; kept keeps Assign's order through the partial updates.
     std::vector<int32_t> seen(links.size(), 0);
     for (int32_t l : kept.Order()) ++seen[l];
