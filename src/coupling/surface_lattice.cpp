@@ -5,6 +5,16 @@
 
 namespace lbfe::coupling {
 namespace {
+// A placed triangle's vertices at surface s (tri: its triangle, shift: its image's), as
+// SurfaceLattice::Sync sets them (the same sums), without moving it: a drift reads no more.
+std::array<Vec3, 3> ImageVertices(const TriangleSurface &s, PetscInt tri, const Vec3 &shift) {
+  const auto &tv = s.tri[tri];
+  std::array<Vec3, 3> p;
+  for (int k = 0; k < 3; ++k)
+    for (int a = 0; a < 3; ++a) p[k][a] = s.x[tv[k]][a] + shift[a];
+  return p;
+}
+
 // std::ceil / std::floor as integers, inline (without SSE4.1 the library calls cost more than the
 // rest of a per-triangle loop); exact for |x| < 2^62.
 inline int64_t CeilToInt(double x) {
@@ -343,11 +353,6 @@ PetscErrorCode SurfaceLattice::Place(const TriangleSurface &s, bool whole_bodies
     placed_body_ = s.body;
     placed_topology_ = s.topology;
   }
-  drift_key_.resize(placed_.size());
-  for (size_t i = 0; i < placed_.size(); ++i) {
-    const auto &tv = s.tri[placed_[i].tri];
-    drift_key_[i] = {{(int32_t)tv[0], (int32_t)tv[1], (int32_t)tv[2]}, placed_[i].shift};
-  }
   ForgetTriangleBounds();
   synced_.assign(placed_.size(), epoch_);  // with Geometry(), which every caller runs next
   surface_ = &s;
@@ -592,7 +597,8 @@ void SurfaceLattice::DriftFromReference() {
       tri_fresh_[t] = 0;
       continue;
     }
-    const std::array<Vec3, 3> p = DriftVertices(t);  // = placed_[t].p where Sync moved it
+    const std::array<Vec3, 3> p =
+        synced_[t] == epoch_ ? placed_[t].p : ImageVertices(*surface_, placed_[t].tri, placed_[t].shift);
     auto &ref = tri_reference_[t];
     double d2 = 0;
     for (int k = 0; k < 3; ++k) d2 = std::max(d2, Distance2(p[k], ref[k]));
@@ -611,7 +617,8 @@ void SurfaceLattice::DriftFromReference() {
 double SurfaceLattice::ExactDrift(size_t t) {
   // The same arithmetic as DriftFromReference (the same value, to the bit); never past the tolerance
   // here: DriftFromReference re-referenced every triangle its bound could not keep below it.
-  const std::array<Vec3, 3> p = DriftVertices(t);
+  const std::array<Vec3, 3> p =
+      synced_[t] == epoch_ ? placed_[t].p : ImageVertices(*surface_, placed_[t].tri, placed_[t].shift);
   const auto &ref = tri_reference_[t];
   double d2 = 0;
   for (int k = 0; k < 3; ++k) d2 = std::max(d2, Distance2(p[k], ref[k]));

@@ -337,22 +337,6 @@ class SurfaceLattice {
   // Mutable: a placed triangle is moved to the current surface when it is first read in an Update
   // (Sync), and the readers include const searches.
   mutable std::vector<Placed> placed_;
-  // Per placed triangle, what its drift reads (the surface's vertex indices of its triangle, its
-  // image's shift), packed: the per-Update drift pass reads no Placed (192 bytes, out of cache
-  // after an LB sweep). Set by Place; the triangles stay those while placed_ does.
-  struct DriftKey {
-    std::array<int32_t, 3> v;
-    Vec3 shift;
-  };
-  std::vector<DriftKey> drift_key_;
-  // Placed triangle t's vertices at the Update's surface: the sums of Sync and ImageVertices.
-  std::array<Vec3, 3> DriftVertices(size_t t) const {
-    const DriftKey &k = drift_key_[t];
-    std::array<Vec3, 3> p;
-    for (int j = 0; j < 3; ++j)
-      for (int a = 0; a < 3; ++a) p[j][a] = surface_->x[k.v[j]][a] + k.shift[a];
-    return p;
-  }
   // From the last Place (not whole_bodies): its triangles and bodies, each triangle's first entry in
   // placed_ (its images follow it) and its image range (mlo, mhi).
   std::vector<std::array<PetscInt, 3>> placed_tri_;
