@@ -132,6 +132,12 @@ class LatticeCoupling {
   PetscErrorCode RouteSurface(const SourceSurface &mine);
   PetscErrorCode CoverFlipped();
   PetscErrorCode UncoverFlipped();
+  // After a Route that changed the local surface: the release's shares of the vertices that left
+  // it, paid whole into leaving_ (to the ranks the vertices came from) and total_.
+  PetscErrorCode PayLeavingShares();
+  // SaveState's and RestoreState's part for leaving_.
+  void SaveLeaving(std::vector<double> *out) const;
+  bool RestoreLeaving(const std::vector<double> &in, size_t *pos);
 
   lbm::LatticeFluid *fluid_ = nullptr;
   CouplingParameters params_;
@@ -140,9 +146,10 @@ class LatticeCoupling {
   TriangleSurface local_;
   std::vector<Vec3> vertex_force_;  // accumulated impulse per local vertex
   LinkTransfer transfer_;           // the links' compact copies for the per-step transfer
-  // Per-step buffers, kept so that a step allocates nothing: c_b.u_b per link, the links as the
-  // fluid takes them.
-  std::vector<double> wall_speed_, link_q_;
+  // Per-step buffers, kept so that a step allocates nothing: the links whose q changed and their q,
+  // the links as the fluid takes them.
+  std::vector<int32_t> changed_copies_;
+  std::vector<double> link_q_;
   std::vector<lbm::CutLink> fluid_links_;
   // Link list changes since the fluid took the whole list: SurfaceLattice::LinkListChanged of every
   // lattice update since.
@@ -152,8 +159,9 @@ class LatticeCoupling {
   std::vector<PetscInt> previous_ids_;  // source-side positions at the last Move (motion check)
   std::vector<Vec3> previous_x_;
   CouplingCounters counters_;
-  CouplingSeconds seconds_{};  // this rank; Place, Classify and Links are the lattice's own
-  ImpulseRelease release_;     // the covered/uncovered nodes' momentum, when released over a crossing
+  CouplingSeconds seconds_{};         // this rank; Place, Classify and Links are the lattice's own
+  ImpulseRelease release_;            // the covered/uncovered nodes' momentum, when released over a crossing
+  std::vector<RemoteForce> leaving_;  // shares paid on leaving, for the next ReturnForces
 };
 
 }  // namespace lbfe::coupling

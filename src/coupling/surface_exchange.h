@@ -44,6 +44,16 @@ struct SourceSurface {
   // Per entry of `vertex`: its index in the source's own arrays, kept by the builder
   // (SourceFromSolid) so that a fixed topology is worked out once.
   std::vector<size_t> origin;
+  // A number that changes whenever tri, body or vertex change (TriangleSurface::topology), so that
+  // Route need not compare them; 0 (surfaces built by hand): unknown, compare.
+  uint64_t topology = 0;
+};
+
+// A force for a vertex this rank no longer holds, to the rank it came from (ReturnForces).
+struct RemoteForce {
+  PetscInt gid;
+  PetscMPIInt rank;
+  Vec3 force;
 };
 
 class SurfaceExchange {
@@ -57,9 +67,14 @@ class SurfaceExchange {
   PetscErrorCode Route(const SourceSurface &mine, bool whole_bodies, TriangleSurface *local);
   // Global id of each local vertex of the last Route.
   const std::vector<PetscInt> &LocalVertexIds() const { return local_gid_; }
-  // Collective. Sends force[j] of each local vertex j (non-zero ones) back to its source rank; on
-  // return, ids/forces are the sums that reached this rank, by global id (ascending).
-  PetscErrorCode ReturnForces(const std::vector<Vec3> &force, std::vector<PetscInt> *ids, std::vector<Vec3> *forces);
+  // The rank a vertex came from before the last change of the local surface (the return address it
+  // had then), -1 when it was not local then.
+  PetscMPIInt PreviousSource(PetscInt gid) const;
+  // Collective. Sends force[j] of each local vertex j (non-zero ones) back to its source rank, and
+  // each of `extra` (optional) to its rank; on return, ids/forces are the sums that reached this
+  // rank, by global id (ascending).
+  PetscErrorCode ReturnForces(const std::vector<Vec3> &force, std::vector<PetscInt> *ids, std::vector<Vec3> *forces,
+                              const std::vector<RemoteForce> *extra = nullptr);
   // Triangles received in the last Route (a measure of the exchange volume).
   PetscInt ReceivedTriangles() const { return received_; }
   // Seconds since Setup in the count all-to-all that opens every Route and ReturnForces: the first
@@ -99,6 +114,7 @@ class SurfaceExchange {
   // last sent to each rank.
   std::vector<std::array<PetscInt, 3>> sent_tri_, sent_idx_;
   std::vector<PetscInt> sent_body_, sent_vertex_;
+  uint64_t sent_topology_ = 0;  // SourceSurface::topology of sent_tri_ (0: unknown)
   std::vector<SentBlock> sent_;
   std::vector<std::vector<PetscInt>> reach_;  // scratch: this Route's triangles per rank
   std::vector<char> reach_kind_;              // scratch: none, some or all of them per rank
@@ -109,6 +125,8 @@ class SurfaceExchange {
   std::vector<ReceivedBlock> received_block_;
   std::vector<PetscInt> local_gid_;
   std::vector<PetscMPIInt> local_source_;
+  std::vector<PetscInt> previous_gid_;  // local_gid_ and local_source_ before the last Merge
+  std::vector<PetscMPIInt> previous_source_;
   std::vector<size_t> short_offset_;
   std::vector<int> short_count_;  // the SHORT message size from each rank (0: empty block)
   std::vector<std::array<PetscInt, 3>> local_tri_;
