@@ -117,7 +117,7 @@ PetscErrorCode LatticeCheckpoint::Load(CheckpointReader &r) {
   PetscCall(r.Vector(part_, "populations", f));
   PetscCall(r.Vector(part_, "node_type", types));
   PetscCall(r.Int(part_, "steps", &steps));
-  double pending;
+  double pending = 0;
   PetscCall(LoadPendingMass(r, part_, fluid_.Comm(), &pending));
   PetscCall(fluid_.SetState(f, types, (PetscInt)steps, pending, &mismatched));
   PetscCall(VecDestroy(&f));
