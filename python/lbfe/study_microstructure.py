@@ -228,6 +228,34 @@ def dry_counterpart(wet: Run, a: argparse.Namespace) -> Run:
     return Run(wet.name[:-len("_wet")] + "_dry", "dry", wet.arrangement, wet.porosity, opts, wet.diameter)
 
 
+SCENE_COMPRESSIBILITY_MAX = 0.3  # compression's -compressibility upper bound
+
+
+def scene_stack_estimate(arrangement: str, porosity: float, d: float, nu: float = 0.3) -> float:
+    """compression's beam estimate of the stack modulus over E_f (CompressionScene::ChooseStiffness): staggered
+    3 pi (d/s)^5 / (1 + (7 + 6 nu)(d/s)^2), inline d/(2s), with the whole-node spacing."""
+    r = d / spacing_for(porosity, d)
+    return 3 * math.pi * r ** 5 / (1 + (7 + 6 * nu) * r * r) if arrangement == "staggered" else 0.5 * r
+
+
+def compressibility_for(arrangement: str, porosity: float, d: float, estatic: float, ratio: float) -> float:
+    """The -compressibility that puts a saturated column's static modulus M = E_static at ratio x the fluid's
+    bulk modulus rho c_s^2 (the scene sets E_f = compressibility rho c_s^2 / estimate, so M/(rho c_s^2) =
+    compressibility E_static / estimate), to 3 digits and at most the scene's 0.3."""
+    c = ratio * scene_stack_estimate(arrangement, porosity, d) / estatic
+    return min(float(f"{c:.3g}"), SCENE_COMPRESSIBILITY_MAX)
+
+
+def with_wet_modulus_ratio(run: Run, estatic: float, a: argparse.Namespace) -> Run:
+    """-wet_modulus_ratio X: a saturated run given E_static, whose options do not set -compressibility, gets the
+    one that puts its M/(rho c_s^2) at X (compressibility_for); unchanged with X = 0."""
+    if not getattr(a, "wet_modulus_ratio", 0) or "compressibility" in run.options or not estatic > 0:
+        return run
+    c = compressibility_for(run.arrangement, run.porosity, run.diameter, estatic, a.wet_modulus_ratio)
+    return Run(run.name, run.kind, run.arrangement, run.porosity, {**run.options, "compressibility": _fmt(c)},
+               run.diameter)
+
+
 def with_static_modulus(runs: Sequence[Run], study_dirs: Sequence[str], a: argparse.Namespace) -> List[Run]:
     """Each saturated run is given its point's dry E_static/E_f (-static_modulus) from a completed dry run
     with the same options in one of study_dirs (this study, -dry_study), so that it skips the loaded dry
@@ -243,8 +271,8 @@ def with_static_modulus(runs: Sequence[Run], study_dirs: Sequence[str], a: argpa
             run_dir = os.path.join(d, "runs", dry.name)
             if is_done(dry, run_dir):
                 e = _figure(read_summary(run_dir), "estatic_over_ef")
-                out.append(Run(r.name, r.kind, r.arrangement, r.porosity, {**r.options, "static_modulus": _fmt(e)},
-                               r.diameter))
+                out.append(with_wet_modulus_ratio(Run(r.name, r.kind, r.arrangement, r.porosity,
+                                                      {**r.options, "static_modulus": _fmt(e)}, r.diameter), e, a))
                 break
     return out
 
@@ -748,6 +776,11 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("-compression_options", default="", help="extra compression options, e.g. '-contact_sigma 0.5'")
     p.add_argument("-dry_study", help="-compression full: give each saturated run the E_static/E_f of its point's "
                                       "completed dry run in this other study directory (-static_modulus)")
+    p.add_argument("-wet_modulus_ratio", type=float, default=0,
+                   help="-compression both or -dry_study: give each saturated run whose options do not set "
+                        "-compressibility the one that puts its dry E_static at this fraction of the fluid's bulk "
+                        "modulus (e.g. 0.045; at most the scene's 0.3; default 0: the scene's -compressibility 0.1). "
+                        "The scene refuses 0.1 and more, and a smaller ratio makes the consolidation longer")
     for arr in ARRANGEMENTS:
         p.add_argument(f"-wet_options_{arr}", default="",
                        help=f"extra options of the {arr} saturated runs only, e.g. '-compressibility 0.3'")

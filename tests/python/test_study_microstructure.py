@@ -277,3 +277,42 @@ def test_submit_writes_one_job_array_of_the_runs_not_done(tmp_path, capsys):
     assert "#SBATCH --time=00:30:00" in script and "inline_n0.600_dry" in script
     opts = (study / "runs" / "inline_n0.600_dry.opts").read_text().split()
     assert opts[:2] == ["-scene", "compression"] and "-fluid" in opts and "none" in opts
+
+
+def _completed_dry(study, run, estatic):
+    """A dry run's summary.json as compression writes it (status, user options, the E_static figure)."""
+    run_dir = os.path.join(study, "runs", run.name)
+    os.makedirs(run_dir)
+    with open(os.path.join(run_dir, "summary.json"), "w") as f:
+        json.dump({"status": "completed", "user_options": dict(run.options),
+                   "figures": {"estatic_over_ef": estatic}}, f)
+
+
+def test_wet_modulus_ratio_sets_each_columns_compressibility(tmp_path):
+    # The scene's beam estimate (ChooseStiffness): its summary's stack_modulus_estimate_over_ef was 0.036834
+    # for the staggered n = 0.693 column at d = 9 lu; inline d/(2s).
+    assert st.scene_stack_estimate("staggered", 0.69, 9) == pytest.approx(0.036834, rel=1e-4)
+    assert st.scene_stack_estimate("inline", 0.45, 9) == pytest.approx(0.5 * 9 / 13)
+    argv = ["-dir", str(tmp_path / "wet"), "-flows", "", "-compression", "full", "-porosities", "0.45,0.85",
+            "-arrangements", "staggered", "-dry_study", str(tmp_path / "dry"),
+            "-wet_options_staggered", "-lbm_boundary interpolated"]
+    estatic = {0.45: 0.0494746, 0.85: 0.00214335}  # the d = 9 dry study's
+    a = st.parser().parse_args(argv + ["-wet_modulus_ratio", "0.045"])
+    for r in st.plan_runs(a):
+        _completed_dry(str(tmp_path / "dry"), st.dry_counterpart(r, a), estatic[r.porosity])
+    runs = {r.porosity: r.options for r in st.with_static_modulus(st.plan_runs(a), [str(tmp_path / "dry")], a)}
+    for n, opts in runs.items():
+        # M/(rho c_s^2) = compressibility E_static/estimate: the ratio asked for, to the 3 digits given.
+        m = float(opts["compressibility"]) * estatic[n] / st.scene_stack_estimate("staggered", n, 9)
+        assert m == pytest.approx(0.045, rel=2e-3) and opts["static_modulus"] == st._fmt(estatic[n])
+    # At the scene's default 0.1 the sparse column's M would be 0.117 of the bulk modulus (refused, >= 0.1).
+    assert 0.1 * estatic[0.85] / st.scene_stack_estimate("staggered", 0.85, 9) > 0.1
+    # The cap (the scene's largest -compressibility), an explicit one kept, and none without the option.
+    assert st.compressibility_for("inline", 0.45, 9, 0.0506, 0.045) == 0.3
+    a_own = st.parser().parse_args(argv[:-1] + ["-compressibility 0.2 -lbm_boundary interpolated",
+                                                "-wet_modulus_ratio", "0.045"])
+    assert {r.options["compressibility"] for r in st.with_static_modulus(
+        st.plan_runs(a_own), [str(tmp_path / "dry")], a_own)} == {"0.2"}
+    a0 = st.parser().parse_args(argv)
+    assert all("compressibility" not in r.options for r in st.with_static_modulus(
+        st.plan_runs(a0), [str(tmp_path / "dry")], a0))
