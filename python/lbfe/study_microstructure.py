@@ -15,7 +15,8 @@ Gebart, Drummond-Tahir and Tomadakis-Robertson (lbfe.permeability_models), the a
 
     python3 -m lbfe.study_microstructure -dir study/micro                        # dry moduli + K, locally
     python3 -m lbfe.study_microstructure -dir study/micro -compression full -porosities 0.6,0.7
-    python3 -m lbfe.study_microstructure -dir study/wet -compression full -flows '' -dry_study study/micro
+    python3 -m lbfe.study_microstructure -dir study/wet -compression full -flows '' -dry_study study/micro \
+        -wet_modulus_ratio 0.045                                                 # each column's -compressibility
     python3 -m lbfe.study_microstructure -dir study/pair -diameters 6,12 -porosities 0.6073 -elements_across 3
     python3 -m lbfe.study_microstructure -dir study/micro -dry-run               # print the runs' commands
     python3 -m lbfe.study_microstructure -dir study/micro -submit slurm -time 02:00:00
@@ -810,6 +811,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         runs = plan_runs(a)
         if a.dry_run:
             exe = a.lbfe or os.environ.get("LBFE") or os.path.join(ROOT, "build", "lbfe")
+            if a.dry_study and a.compression == "full":  # the saturated runs as they would run (-static_modulus)
+                runs = with_static_modulus(runs, [study_dir, a.dry_study], a)
             for r in runs:
                 run_dir = os.path.join(study_dir, "runs", r.name)
                 done = "  # done" if is_done(r, run_dir) else ""

@@ -288,7 +288,7 @@ def _completed_dry(study, run, estatic):
                    "figures": {"estatic_over_ef": estatic}}, f)
 
 
-def test_wet_modulus_ratio_sets_each_columns_compressibility(tmp_path):
+def test_wet_modulus_ratio_sets_each_columns_compressibility(tmp_path, capsys):
     # The scene's beam estimate (ChooseStiffness): its summary's stack_modulus_estimate_over_ef was 0.036834
     # for the staggered n = 0.693 column at d = 9 lu; inline d/(2s).
     assert st.scene_stack_estimate("staggered", 0.69, 9) == pytest.approx(0.036834, rel=1e-4)
@@ -313,6 +313,10 @@ def test_wet_modulus_ratio_sets_each_columns_compressibility(tmp_path):
                                                 "-wet_modulus_ratio", "0.045"])
     assert {r.options["compressibility"] for r in st.with_static_modulus(
         st.plan_runs(a_own), [str(tmp_path / "dry")], a_own)} == {"0.2"}
+    # -dry-run prints the saturated runs as they would run.
+    assert st.main(argv + ["-wet_modulus_ratio", "0.045", "-dry-run"]) == 0
+    out = capsys.readouterr().out
+    assert "-static_modulus 0.0494746" in out and f"-compressibility {runs[0.45]['compressibility']}" in out
     a0 = st.parser().parse_args(argv)
     assert all("compressibility" not in r.options for r in st.with_static_modulus(
         st.plan_runs(a0), [str(tmp_path / "dry")], a0))
