@@ -324,6 +324,10 @@ PetscErrorCode CompressionScene::ReadOptions(RunContext &ctx) {
                       &stiffness_damping_, 0));
   damping_given_ = opts.WasSet("-rayleigh_stiffness");
   PetscCall(scenes::ReadFeltInputs(opts, &felt_));  // SI inputs (a felt): scenes/compression_units.h
+  // The fluid mass the moving fibres' links and covered/uncovered nodes change is put back every
+  // step by default: left to drift, it stiffened the saturated columns at rest (+20 % at n = 0.456,
+  // ~1 % at 0.77; docs/microstructure.md), and the demo's E_b went from +1.4 % over E_static to -0.1 %.
+  fluid_.conserve_mass = true;
   PetscCall(lbm::ReadFluidOptions(opts, &fluid_));
   PetscCall(lbm::ReadSteadyOptions(opts, &steady_));
   PetscCall(coupling::ReadCouplingOptions(opts, &coupling_));

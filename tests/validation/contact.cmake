@@ -44,11 +44,11 @@ lbfe_add_validation(compression_explicit_contact_too_stiff TIMEOUT 120
                          -density_ratio 1 -preload 0 -load 2e-4
                     CHECKS fail:too stiff)
 # Saturated, the demo's run (runs/demo.opts: 6 layers, interpolated walls, rho_s/rho_f = 10, the
-# increment ramped over 0.3 H^2/c_v, to 1.0 H^2/c_v): measured E_b/E_f = 0.01578 (fit, K from the
-# permeability run) against E_static/E_f = 0.01556 (+1.4 %), prediction rms 1.57 % (no fitting: K
-# and E_static), fit rms 1.44 %; ~150 s on one core. The scene's defaults (4 layers, half-way walls)
-# give +4.8 %, 3.98 % and 3.38 % (docs/compression.md): the discrete column's lag behind the
-# continuum theory is what the fit's 2 % fails on at 4 layers.
+# increment ramped over 0.3 H^2/c_v, to 1.0 H^2/c_v, the walls' fluid mass put back): measured
+# E_b/E_f = 0.01555 (fit, K from the permeability run) against E_static/E_f = 0.01556 (-0.08 %),
+# prediction rms 1.50 % (no fitting: K and E_static), fit rms 1.50 %; ~20 s on one core. The scene's
+# defaults (4 layers, half-way walls) give +3.6 %, 3.77 % and 3.42 % (docs/compression.md): the
+# discrete column's lag behind the continuum theory is what the fit's 2 % fails on at 4 layers.
 lbfe_add_validation(compression_saturated TIMEOUT 900
                     ARGS -options_file runs/demo.opts
                     CHECKS eb_over_ef~rel:0.05 prediction_rms_error<0.05 fit_rms_error<0.02)
