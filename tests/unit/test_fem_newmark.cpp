@@ -12,6 +12,7 @@
 #include "fem/mesh.h"
 #include "fem/newmark.h"
 #include "fem/surface.h"
+#include "fem_cube_fixture.h"
 
 namespace {
 
@@ -27,12 +28,7 @@ int EventCount(const char *name) {
 }
 
 void Build(ElasticSolid *solid) {
-  DM dm;
-  ASSERT_EQ(lbfe::fem::LoadMesh(PETSC_COMM_WORLD, std::string(LBFE_SOURCE_DIR) + "/meshes/cube.msh",
-                                {{3, 1, "body_0"}, {2, 21, "face_x0"}}, lbfe::fem::Partitioner::Metis, &dm),
-            0);
-  ASSERT_EQ(solid->Setup(dm, {1e9, 0.3, 1000.0}), 0);
-  ASSERT_EQ(solid->AddDirichlet(21, {true, true, true}), 0);
+  lbfe::test::BuildCube(solid, {1e9, 0.3, 1000.0}, true);
 }
 
 void CheckNoSetupInSteps(const char *solver) {
