@@ -1,3 +1,4 @@
+import json
 import os
 import shutil
 import subprocess
@@ -40,3 +41,20 @@ def run_lbfe(lbfe_exe, tmp_path):
                               text=True, timeout=timeout)
 
     return run
+
+
+@pytest.fixture
+def assert_refused(run_lbfe, tmp_path):
+    """Checks runs that must be refused: for each (args, text) the run exits non-zero, and both its
+    output and its summary.json (status failed, error) carry `text`."""
+
+    def check(cases, timeout=120):
+        for i, (args, text) in enumerate(cases):
+            r = run_lbfe(*args, "-output", f"bad{i}", timeout=timeout)
+            assert r.returncode != 0, args
+            assert text in r.stdout, r.stdout
+            with open(os.path.join(tmp_path, f"bad{i}", "summary.json"), encoding="utf-8") as fh:
+                s = json.load(fh)
+            assert s["status"] == "failed" and text in s["error"], s.get("error")
+
+    return check

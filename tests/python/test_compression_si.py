@@ -60,7 +60,7 @@ def test_compression_si_felt_matches_its_groups(run_lbfe, tmp_path):
     assert "estatic_pa" not in a["figures"]
 
 
-def test_compression_si_mixed_or_incomplete_is_refused(run_lbfe, tmp_path):
+def test_compression_si_mixed_or_incomplete_is_refused(assert_refused):
     cases = [
         ([*DRY, *_felt(), "-load", "4e-5"], "lattice-unit input -load given with physical (SI) inputs"),
         ([*DRY, *_felt(without=("-preload_pa",))], "needs -preload_pa"),
@@ -69,9 +69,4 @@ def test_compression_si_mixed_or_incomplete_is_refused(run_lbfe, tmp_path):
         (["-scene", "bench-lbm", "-n", "8", "-steps", "1", "-blocks", "1", "-triad_mb", "1", "-fluid_viscosity_pa_s",
           "1e-3"], "it takes no SI inputs (-fluid_viscosity_pa_s given)"),
     ]
-    for i, (args, text) in enumerate(cases):
-        r = run_lbfe(*args, "-output", f"bad{i}", timeout=120)
-        assert r.returncode != 0, args
-        assert text in r.stdout, r.stdout
-        s = _summary(tmp_path / f"bad{i}")
-        assert s["status"] == "failed" and text in s["error"], s.get("error")
+    assert_refused(cases)

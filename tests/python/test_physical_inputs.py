@@ -161,7 +161,7 @@ def test_moving_sphere_si_matches_lattice_units(run_lbfe, tmp_path):
     assert math.isclose(b["drag_force_n"], a["drag_force"] * RHO * DX**4 / DT**2, rel_tol=1e-9)
 
 
-def test_si_inputs_mixed_incomplete_or_off_the_fe_step_are_refused(run_lbfe, tmp_path):
+def test_si_inputs_mixed_incomplete_or_off_the_fe_step_are_refused(assert_refused):
     cases = [
         (["-scene", "sphere-array", "-diameter_lu", "8", "-diameter_m", "1e-4", *_si_fluid(), "-velocity_m_s",
           "1e-4", "-u_target", "1e-3"], "lattice-unit input -u_target given with physical (SI) inputs"),
@@ -174,9 +174,4 @@ def test_si_inputs_mixed_incomplete_or_off_the_fe_step_are_refused(run_lbfe, tmp
           "-solid_density_kg_m3", "2000", "-youngs_modulus_pa", "3600", "-gravity_m_s2", "1e-3", "-fe_time_step_s",
           repr(2.5 * DT)], "must be a whole number of them"),
     ]
-    for i, (args, text) in enumerate(cases):
-        r = run_lbfe(*args, "-output", f"bad{i}", timeout=120)
-        assert r.returncode != 0, args
-        assert text in r.stdout, r.stdout
-        s = _summary(tmp_path / f"bad{i}")
-        assert s["status"] == "failed" and text in s["error"], s.get("error")
+    assert_refused(cases)

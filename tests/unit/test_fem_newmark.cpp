@@ -17,7 +17,6 @@
 namespace {
 
 using lbfe::fem::ElasticSolid;
-const std::string kCube = std::string(LBFE_SOURCE_DIR) + "/meshes/cube.msh";
 
 int EventCount(const char *name) {
   PetscLogEvent id;
@@ -119,9 +118,7 @@ TEST(FemNewmark, SurfaceForcesAreConsumedByOneStepAndTheSurfaceSeesTheState) {
 // --- Prescribed displacements ------------------------------------------------------------------
 
 void LoadCube(ElasticSolid *solid, const lbfe::fem::Material &m = {1e9, 0.3, 1000.0}) {
-  DM dm;
-  ASSERT_EQ(lbfe::fem::LoadMesh(PETSC_COMM_WORLD, kCube, {{3, 1, "body_0"}}, lbfe::fem::Partitioner::Metis, &dm), 0);
-  ASSERT_EQ(solid->Setup(dm, m), 0);
+  lbfe::test::BuildCube(solid, m, false);
 }
 
 // Fills v with f(X) at every owned vertex.
@@ -235,8 +232,7 @@ TEST(FemPrescribed, StaticLiftingAndSlowRampGiveTheUniaxialSolution) {
 // static solution for the same end displacement (not uniform strain; compared numerically).
 TEST(FemPrescribed, SlowRampOfAClampedBarEndsAtTheStaticSolution) {
   ElasticSolid solid;
-  LoadCube(&solid);
-  ASSERT_EQ(solid.AddDirichlet(21, {true, true, true}), 0);
+  Build(&solid);
   ASSERT_EQ(solid.AddDirichlet(22, {true, true, true}), 0);
   const double d = 1e-3, D[3] = {d, 0.5 * d, -0.25 * d};
   auto g = [&](double scale, Vec G) {
@@ -276,8 +272,7 @@ TEST(FemPrescribed, SlowRampOfAClampedBarEndsAtTheStaticSolution) {
 // constrained dofs hold it (lifted every step), so the bar stays in equilibrium, at rest.
 TEST(FemPrescribed, NonZeroHeldDisplacementStaysInEquilibrium) {
   ElasticSolid solid;
-  LoadCube(&solid);
-  ASSERT_EQ(solid.AddDirichlet(21, {true, true, true}), 0);
+  Build(&solid);
   ASSERT_EQ(solid.AddDirichlet(22, {true, true, true}), 0);
   const double d = 1e-3;
   Vec F, ustat;
@@ -305,8 +300,7 @@ TEST(FemPrescribed, NonZeroHeldDisplacementStaysInEquilibrium) {
 // which a rigid motion does not feel) and central difference.
 void CheckRigidMotion(const lbfe::fem::NewmarkParameters &p, int steps) {
   ElasticSolid solid;
-  LoadCube(&solid);
-  ASSERT_EQ(solid.AddDirichlet(21, {true, true, true}), 0);
+  Build(&solid);
   ASSERT_EQ(solid.AddDirichlet(22, {true, true, true}), 0);
   const double V[3] = {0.3, -0.2, 0.1}, W[3] = {0.05, -0.1, 0.2};
   auto rate = [&](const PetscScalar *x, PetscScalar *u) {
@@ -355,8 +349,7 @@ TEST(FemPrescribed, RigidMotionOfTheConstrainedFacesCarriesTheBodyNewmark) {
 
 TEST(FemPrescribed, RigidMotionOfTheConstrainedFacesCarriesTheBodyCentralDifference) {
   ElasticSolid probe;
-  LoadCube(&probe);
-  ASSERT_EQ(probe.AddDirichlet(21, {true, true, true}), 0);
+  Build(&probe);
   ASSERT_EQ(probe.AddDirichlet(22, {true, true, true}), 0);
   PetscReal omega;
   ASSERT_EQ(lbfe::fem::EstimateMaxFrequency(probe, &omega), 0);
@@ -372,8 +365,7 @@ TEST(FemPrescribed, RigidMotionOfTheConstrainedFacesCarriesTheBodyCentralDiffere
 // Newmark relation (trapezoidal: (u_{n+1} - u_n) = Δt (v_n + v_{n+1}) / 2).
 TEST(FemPrescribed, SinusoidalEndMotionKeepsTheDiscreteEnergyBalance) {
   ElasticSolid solid;
-  LoadCube(&solid);
-  ASSERT_EQ(solid.AddDirichlet(21, {true, true, true}), 0);
+  Build(&solid);
   ASSERT_EQ(solid.AddDirichlet(22, {true, false, false}), 0);
   const double d = 1e-3, w = 2000.0;
   Vec g, R0, R1, du, u0, v0;
@@ -520,8 +512,7 @@ TEST(FemBodies, BodyLoadIsTheForceSpreadByMassAndBodyAverageIsTheMassMean) {
 // `p`; returns the total energy left (J) and the displacement into u (created).
 double FreeVibration(const lbfe::fem::NewmarkParameters &p, int steps, Vec *u) {
   ElasticSolid solid;
-  LoadCube(&solid);
-  EXPECT_EQ(solid.AddDirichlet(21, {true, true, true}), 0);
+  Build(&solid);
   Vec u0;
   solid.CreateVector(&u0);
   Fill(solid, u0, [](const PetscScalar *x, PetscScalar *d) {
@@ -548,8 +539,7 @@ double FreeVibration(const lbfe::fem::NewmarkParameters &p, int steps, Vec *u) {
 // ignored b would fail.
 TEST(FemCentralDifference, StiffnessDampingDampsLikeNewmark) {
   ElasticSolid probe;
-  LoadCube(&probe);
-  ASSERT_EQ(probe.AddDirichlet(21, {true, true, true}), 0);
+  Build(&probe);
   PetscReal omega;
   ASSERT_EQ(lbfe::fem::EstimateMaxFrequency(probe, &omega), 0);
   lbfe::fem::NewmarkParameters cd, nm;
@@ -574,8 +564,7 @@ TEST(FemCentralDifference, StiffnessDampingLowersTheCriticalStep) {
   EXPECT_NEAR(lbfe::fem::CentralDifferenceCriticalStep(2.0, 0.0), 1.0, 1e-15);
   EXPECT_NEAR(lbfe::fem::CentralDifferenceCriticalStep(1.0, 2.0), 2 * (std::sqrt(2.0) - 1), 1e-15);
   ElasticSolid solid;
-  LoadCube(&solid);
-  ASSERT_EQ(solid.AddDirichlet(21, {true, true, true}), 0);
+  Build(&solid);
   PetscReal omega;
   ASSERT_EQ(lbfe::fem::EstimateMaxFrequency(solid, &omega), 0);
   lbfe::fem::NewmarkParameters p;
@@ -624,8 +613,7 @@ PetscReal RelativeDifference(Vec x, Vec ref) {
 // formulas evaluated with Vec operations to 1e-13, and the external force is consumed.
 TEST(FemCentralDifference, StepIsTheSchemeOnEveryDof) {
   ElasticSolid solid;
-  LoadCube(&solid);
-  ASSERT_EQ(solid.AddDirichlet(21, {true, true, true}), 0);
+  Build(&solid);
   PetscReal omega;
   ASSERT_EQ(lbfe::fem::EstimateMaxFrequency(solid, &omega), 0);
   lbfe::fem::NewmarkParameters p;
